@@ -1,0 +1,28 @@
+"""The package's exception hierarchy: every error brhl_ros raises on purpose derives from BrhlError.
+
+Command-line entry points catch ``BrhlError`` and print its message as one line (no traceback).
+"""
+
+
+class BrhlError(Exception):
+    """Root of every deliberate brhl_ros error; its message is a complete one-line explanation."""
+
+
+class ParameterError(BrhlError, ValueError):
+    """A model argument or node parameter is out of its allowed range or of the wrong kind."""
+
+
+class ConfigError(BrhlError):
+    """A configuration file is missing, malformed, or holds an unknown key or a bad value."""
+
+
+class MessageError(BrhlError, ValueError):
+    """A received message is malformed (NaN, wrong joint names, wrong length)."""
+
+
+class LockstepTimeout(BrhlError):
+    """A lockstep participant stayed silent past its timeout."""
+
+
+class BagError(BrhlError):
+    """A bag directory or MCAP file is missing, incomplete, corrupted or of an unknown type."""

@@ -1,0 +1,136 @@
+"""The node graph's contract: topic names, QoS, joint names and the labelled array layouts.
+
+Every node and tool takes names and layouts from here, so that a topic is defined once.
+
+Lockstep rule: every message that matters for a control cycle carries that cycle's time:
+JointState in ``header.stamp``; a labelled Float64MultiArray in its first element ``stamp_ns``
+(an integer number of nanoseconds, exact in a float64 up to 104 days).
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+# ---------------------------------------------------------------- joint names
+HIP = "hip"
+KNEE = "knee"  # thigh-shank flexion of the four-bar knee, + flexion
+ANKLE = "ankle"
+#: URDF names of the four-bar's own joints (thigh-side pivots and the coupler-to-shank pivot).
+FOURBAR_DRIVE = "fourbar_drive"  # thigh - anterior bar: the drive shaft carrying the sprocket
+FOURBAR_POSTERIOR = "fourbar_posterior"  # thigh - posterior bar
+FOURBAR_SHANK = "fourbar_shank"  # anterior bar - shank
+JOINT_STATE_NAMES = (HIP, KNEE, ANKLE, FOURBAR_DRIVE, FOURBAR_POSTERIOR, FOURBAR_SHANK)
+CONTROLLED_JOINTS = (HIP, KNEE)
+REFERENCE_JOINTS = (HIP, KNEE, ANKLE)
+
+# ---------------------------------------------------------------- topics
+CLOCK = "/clock"  # rosgraph_msgs/Clock, plant (lockstep)
+JOINT_STATES = "/joint_states"  # sensor_msgs/JointState, plant
+PAM_STATE = "/pam/state"  # std_msgs/Float64MultiArray, plant: PAM_STATE_LABELS
+FOURBAR_CLOSURE = "/fourbar/closure_error"  # std_msgs/Float64MultiArray, plant: FOURBAR_CLOSURE_LABELS
+GAIT_REFERENCE = "/gait/reference"  # sensor_msgs/JointState, gait_reference (published ahead)
+JOINT_COMMANDS = "/joint_commands"  # sensor_msgs/JointState, pid_controller: effort = torque demand
+TRACKING_ERROR = "/tracking_error"  # sensor_msgs/JointState, pid_controller: position = ref - actual
+PAM_PRESSURES = "/pam/pressures"  # std_msgs/Float64MultiArray, pam_driver: PAM_PRESSURE_LABELS
+HIP_TORQUE = "/hip/torque_command"  # std_msgs/Float64MultiArray, pam_driver: HIP_TORQUE_LABELS
+START = "/brhl/start"  # std_msgs/Empty, brhl run -> plant: start the first cycle (transient local)
+
+#: Topics of the closed loop, for recording and for waiting until the graph has matched.
+LOOP_TOPICS = (
+    CLOCK, JOINT_STATES, PAM_STATE, FOURBAR_CLOSURE, GAIT_REFERENCE,
+    JOINT_COMMANDS, TRACKING_ERROR, PAM_PRESSURES, HIP_TORQUE,
+)
+
+# ---------------------------------------------------------------- labelled layouts
+PAM_STATE_LABELS = (
+    "stamp_ns",
+    "flexor_pressure_pa", "extensor_pressure_pa",
+    "flexor_contraction", "extensor_contraction",
+    "flexor_force_n", "extensor_force_n",
+    "drive_torque_nm", "knee_torque_nm",
+)
+PAM_PRESSURE_LABELS = (
+    "stamp_ns",
+    "flexor_setpoint_pa", "extensor_setpoint_pa",
+    "flexor_pressure_pa", "extensor_pressure_pa",
+    "saturated",
+)
+HIP_TORQUE_LABELS = ("stamp_ns", "hip_torque_nm")
+FOURBAR_CLOSURE_LABELS = ("stamp_ns", "closure_error_m")
+
+#: Depth of the reliable loop topics' history.
+LOOP_QOS_DEPTH = 50
+#: How many control periods ahead gait_reference publishes its samples.
+REFERENCE_LOOKAHEAD = 40
+
+
+def loop_qos():
+    """QoS of every loop topic: reliable, volatile, keep-last LOOP_QOS_DEPTH."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, DurabilityPolicy
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=LOOP_QOS_DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    )
+
+
+def clock_qos():
+    """QoS of /clock as rclpy's time source subscribes to it (reliable keep-last 1 is compatible)."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def make_layout_msg(labels: Sequence[str], values: Sequence[float]):
+    """A std_msgs/Float64MultiArray whose one dimension lists its fields.
+
+    The layout has a single ``MultiArrayDimension`` with ``label`` = the field names joined by
+    commas, ``size`` = ``stride`` = the number of fields, so any tool shows what each number is.
+    """
+    from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+    if len(labels) != len(values):
+        raise ValueError(f"layout has {len(labels)} labels ({','.join(labels)}) but {len(values)} values")
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(labels), stride=len(labels))]
+    msg.data = [float(v) for v in values]
+    return msg
+
+
+def parse_layout_msg(msg, labels: Sequence[str], topic: str) -> dict[str, float]:
+    """Read a labelled Float64MultiArray back into ``{label: value}``.
+
+    Raises
+    ------
+    brhl_ros.errors.MessageError
+        If the layout's labels or the data length differ from ``labels`` or a value is not finite.
+    """
+    from .errors import MessageError
+
+    got = msg.layout.dim[0].label if len(msg.layout.dim) == 1 else None
+    want = ",".join(labels)
+    if got != want:
+        raise MessageError(f"{topic}: layout label ({got!r}) must be {want!r}")
+    data = msg.data
+    if len(data) != len(labels):
+        raise MessageError(f"{topic}: data length ({len(data)}) must be {len(labels)}")
+    out = {}
+    for label, value in zip(labels, data):
+        if not math.isfinite(value):
+            raise MessageError(f"{topic}: {label} ({value}) must be finite")
+        out[label] = value
+    return out
+
+
+def stamp_to_ns(stamp) -> int:
+    """builtin_interfaces/Time -> integer nanoseconds."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def ns_to_stamp(stamp_ns: int):
+    """Integer nanoseconds -> builtin_interfaces/Time."""
+    from builtin_interfaces.msg import Time
+
+    return Time(sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
