@@ -10,8 +10,13 @@ PACKAGE = "brhl_ros"
 def share_dir() -> Path:
     """The package's share directory (``<prefix>/share/brhl_ros``), via the ament index.
 
-    Falls back to the source tree when brhl_ros runs from a checkout that was not installed.
+    When brhl_ros is imported from a source checkout (package.xml beside the package, as in an
+    editable install or a test run from the repository), the checkout itself is the share directory,
+    so urdf/ and config/ are always those of the code that runs.
     """
+    checkout = Path(__file__).resolve().parent.parent
+    if (checkout / "package.xml").is_file() and (checkout / "setup.py").is_file():
+        return checkout
     try:
         from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 
@@ -21,7 +26,7 @@ def share_dir() -> Path:
             pass
     except ImportError:  # no ament_index_python: a pure-model use of the package
         pass
-    return Path(__file__).resolve().parent.parent
+    return checkout
 
 
 def share_file(*parts: str) -> Path:
