@@ -116,6 +116,15 @@ class Params:
         return self.values[name]
 
 
+def _declared_default(default: Any) -> Any:
+    """An empty list has no element type (rclpy would make it a byte array): declare a string array."""
+    if isinstance(default, (list, tuple)) and not default:
+        from rclpy.parameter import Parameter
+
+        return Parameter.Type.STRING_ARRAY
+    return default
+
+
 def declare_params(
     node,
     specs: Iterable[ParamSpec],
@@ -137,10 +146,12 @@ def declare_params(
     params = Params()
     for spec in specs:
         try:
-            param = node.declare_parameter(spec.name, spec.default, _descriptor(spec))
+            param = node.declare_parameter(spec.name, _declared_default(spec.default), _descriptor(spec))
         except ParameterException as exc:  # wrong type or out of descriptor range in an override
             raise ParameterError(f"parameter {spec.name}: {exc}".splitlines()[0] + f" (allowed: {spec.allowed()})") from None
         value = param.value
+        if value is None and isinstance(spec.default, (list, tuple)):
+            value = list(spec.default)
         if type(spec.default) is float and isinstance(value, int):
             value = float(value)
         if isinstance(spec.default, (list, tuple)) and value is not None:

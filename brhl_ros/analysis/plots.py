@@ -1,0 +1,157 @@
+"""The run's figures (PNG), in the units people read: degrees, kPa, N, N m, mm.
+
+``tracking.png``   hip and knee reference against actual angle, and their tracking errors
+                   (the layout of the source's Figs. 13-16)
+``pressures.png``  muscle pressures (set point and actual) and muscle forces
+``knee_torque.png`` knee torque demand and the torque the muscles delivered
+``icr_path.png``   the knee's instantaneous centre of rotation over the flexion the run visited
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from .. import topics as T
+from .run_data import RunData
+
+RAD2DEG = 180.0 / math.pi
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_tracking(run: RunData, path: Path, summary: Mapping[str, Any] | None = None) -> Path | None:
+    """Reference vs actual angle and tracking error for hip and knee."""
+    js, ref = run.joint_states, run.reference
+    if js is None or ref is None:
+        return None
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(12, 6.5), sharex=True)
+    tracking = (summary or {}).get("tracking", {})
+    for col, joint in enumerate(T.CONTROLLED_JOINTS):
+        t = js.stamp_s
+        r = np.interp(t, ref.stamp_s, ref.position[joint]) * RAD2DEG
+        a = js.position[joint] * RAD2DEG
+        ax = axes[0, col]
+        ax.plot(t, r, "k--", lw=1.2, label="reference (Winter)")
+        ax.plot(t, a, "C0", lw=1.0, label="actual")
+        ax.set_ylabel(f"{joint} angle [deg]")
+        ax.set_title(f"{joint}: + flexion")
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3)
+        ax = axes[1, col]
+        ax.plot(t, r - a, "C3", lw=0.8)
+        ax.set_ylabel(f"{joint} error [deg]")
+        ax.set_xlabel("time [s]")
+        ax.grid(alpha=0.3)
+        m = tracking.get(joint)
+        if m:
+            ax.set_title(f"RMS {m['rms_deg']:.3f} deg, max {m['max_deg']:.3f} deg "
+                         f"(cycles 2-{tracking.get('cycles_evaluated', 0) + 1})", fontsize=9)
+        if tracking.get("window_s"):
+            ax.axvspan(tracking["window_s"][0], tracking["window_s"][1], color="0.9", zorder=0)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_pressures(run: RunData, path: Path) -> Path | None:
+    """Muscle pressure set points and actual pressures [kPa], and muscle forces [N]."""
+    if run.pam_pressures is None and run.pam_state is None:
+        return None
+    plt = _pyplot()
+    fig, (ax_p, ax_f) = plt.subplots(2, 1, figsize=(11, 6.5), sharex=True)
+    if run.pam_pressures is not None:
+        v, t = run.pam_pressures.values, run.pam_pressures.stamp_s
+        for side, color in (("flexor", "C0"), ("extensor", "C1")):
+            ax_p.plot(t, v[f"{side}_setpoint_pa"] * 1e-3, color=color, ls="--", lw=0.9, label=f"{side} set point")
+            ax_p.plot(t, v[f"{side}_pressure_pa"] * 1e-3, color=color, lw=1.0, label=f"{side} actual")
+    ax_p.set_ylabel("pressure [kPa]")
+    ax_p.legend(loc="upper right", fontsize=8, ncol=2)
+    ax_p.grid(alpha=0.3)
+    if run.pam_state is not None:
+        v, t = run.pam_state.values, run.pam_state.stamp_s
+        ax_f.plot(t, v["flexor_force_n"], "C0", lw=1.0, label="flexor")
+        ax_f.plot(t, v["extensor_force_n"], "C1", lw=1.0, label="extensor")
+    ax_f.set_ylabel("muscle force [N]")
+    ax_f.set_xlabel("time [s]")
+    ax_f.legend(loc="upper right", fontsize=8)
+    ax_f.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_knee_torque(run: RunData, path: Path) -> Path | None:
+    """Knee torque demand (controller) and delivered knee torque (muscles through the four-bar)."""
+    if run.commands is None and run.pam_state is None:
+        return None
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(11, 3.8))
+    if run.commands is not None and T.KNEE in run.commands.effort:
+        ax.plot(run.commands.stamp_s, run.commands.effort[T.KNEE], "k--", lw=0.9, label="demand")
+    if run.pam_state is not None:
+        ax.plot(run.pam_state.stamp_s, run.pam_state.values["knee_torque_nm"], "C2", lw=1.0, label="delivered by the muscles")
+    ax.set_ylabel("knee torque [N m] (+ flexion)")
+    ax.set_xlabel("time [s]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_icr(run: RunData, path: Path) -> Path | None:
+    """The knee's ICR (thigh frame, mm) at the drive angles the run visited, coloured by knee angle."""
+    js = run.joint_states
+    if js is None or T.FOURBAR_DRIVE not in js.position:
+        return None
+    from ..models import fourbar
+
+    drive = js.position[T.FOURBAR_DRIVE]
+    drive = drive[np.isfinite(drive)]
+    if drive.size == 0:
+        return None
+    params = fourbar.DEFAULT_KNEE
+    lo, hi = fourbar.drive_angle_range(params)
+    drive = np.clip(drive, lo, hi)
+    x, z = fourbar.icr(drive, params)
+    knee = fourbar.knee_angle(drive, params) * RAD2DEG
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    sc = ax.scatter(np.asarray(x) * 1e3, np.asarray(z) * 1e3, c=knee, s=4, cmap="viridis")
+    fig.colorbar(sc, ax=ax, label="knee flexion [deg]")
+    ax.set_xlabel("x, anterior [mm] (thigh frame)")
+    ax.set_ylabel("z, up [mm] (thigh frame, hip at 0)")
+    ax.set_title("knee ICR visited in the run")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def make_plots(run: RunData, plot_dir: Path, summary: Mapping[str, Any] | None = None) -> list[Path]:
+    """Write every figure the run's data allows into ``plot_dir``; return their paths."""
+    plot_dir = Path(plot_dir)
+    plot_dir.mkdir(parents=True, exist_ok=True)
+    made = [
+        plot_tracking(run, plot_dir / "tracking.png", summary),
+        plot_pressures(run, plot_dir / "pressures.png"),
+        plot_knee_torque(run, plot_dir / "knee_torque.png"),
+        plot_icr(run, plot_dir / "icr_path.png"),
+    ]
+    return [p for p in made if p is not None]

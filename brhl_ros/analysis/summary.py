@@ -1,0 +1,203 @@
+"""Headline numbers of a run, computed from its bag alone (plus the run's config.yaml when present).
+
+Tracking error e = reference - actual, in degrees, over the whole gait cycles after the first
+(the first cycle holds the start-up transient):
+
+    RMS = sqrt(mean(e^2)),  max = max |e|
+
+evaluated at the plant's state stamps, the reference taken at the same stamps.
+"""
+from __future__ import annotations
+
+import json
+import math
+import platform
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from .. import __version__
+from .. import topics as T
+from .run_data import RunData, load_run
+
+RAD2DEG = 180.0 / math.pi
+
+
+def _version(dist: str) -> str | None:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def versions() -> dict[str, str | None]:
+    """Versions of brhl_ros and of what it runs on."""
+    return {
+        "brhl_ros": __version__,
+        "rclpy": _version("ros-jazzy-rclpy") or _version("rclpy"),
+        "pybullet": _version("pybullet"),
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
+
+
+def infer_cycle_s(run: RunData) -> float:
+    """The gait cycle from the reference's own knee trajectory (time between swing peaks).
+
+    Used when no configuration is at hand (``brhl report`` on a bag alone).
+    """
+    ref = run.reference
+    if ref is None or T.KNEE not in ref.position or len(ref.stamp_s) < 10:
+        raise ValueError("the bag holds no /gait/reference to infer the gait cycle from")
+    t, knee = ref.stamp_s, ref.position[T.KNEE]
+    threshold = np.nanmin(knee) + 0.8 * (np.nanmax(knee) - np.nanmin(knee))
+    above = knee > threshold
+    starts = t[1:][above[1:] & ~above[:-1]]
+    if len(starts) < 2:
+        raise ValueError("the bag's /gait/reference holds less than two gait cycles")
+    return float(np.median(np.diff(starts)))
+
+
+def tracking_metrics(run: RunData, cycle_s: float, skip_cycles: int = 1) -> dict[str, Any]:
+    """RMS and max tracking error per controlled joint over whole cycles after ``skip_cycles``."""
+    js, ref = run.joint_states, run.reference
+    if js is None or ref is None:
+        return {}
+    t = js.stamp_s
+    n_cycles = int(math.floor((t[-1] + 1e-9) / cycle_s))
+    t0, t1 = skip_cycles * cycle_s, n_cycles * cycle_s
+    mask = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    out: dict[str, Any] = {"cycle_s": cycle_s, "cycles_evaluated": max(0, n_cycles - skip_cycles), "window_s": [t0, t1]}
+    if not mask.any() or n_cycles <= skip_cycles:
+        return out
+    for joint in T.CONTROLLED_JOINTS:
+        if joint not in js.position or joint not in ref.position:
+            continue
+        r = np.interp(t[mask], ref.stamp_s, ref.position[joint])
+        e_deg = (r - js.position[joint][mask]) * RAD2DEG
+        out[joint] = {"rms_deg": float(np.sqrt(np.mean(e_deg**2))), "max_deg": float(np.max(np.abs(e_deg)))}
+    return out
+
+
+def _range(a: np.ndarray, scale: float = 1.0) -> dict[str, float]:
+    return {"min": float(np.nanmin(a) * scale), "max": float(np.nanmax(a) * scale)}
+
+
+def loop_stats(run: RunData, period_s: float | None, wall_time_s: float | None) -> dict[str, Any]:
+    """Cycle accounting of the plant's states: count, skipped or repeated stamps, speed."""
+    js = run.joint_states
+    if js is None:
+        return {}
+    stamps_ns = np.round(js.stamp_s * 1e9).astype(np.int64)
+    steps = np.diff(stamps_ns)
+    period_ns = int(round(period_s * 1e9)) if period_s else (int(np.median(steps)) if len(steps) else 0)
+    sim_s = float(js.stamp_s[-1] - js.stamp_s[0]) if len(stamps_ns) > 1 else 0.0
+    out = {
+        "cycles": int(len(stamps_ns) - 1),
+        "period_s": period_ns / 1e9,
+        "repeated_stamps": int(np.sum(steps == 0)),
+        "skipped_cycles": int(np.sum(np.maximum(steps // max(period_ns, 1) - 1, 0))) if period_ns else 0,
+        "sim_time_s": sim_s,
+    }
+    if wall_time_s:
+        out["wall_time_s"] = float(wall_time_s)
+        out["real_time_factor"] = sim_s / wall_time_s if wall_time_s > 0 else None
+        out["cycle_time_ms"] = 1e3 * wall_time_s / max(out["cycles"], 1)
+    return out
+
+
+def compute_summary(run: RunData, config: Mapping[str, Any] | None = None, wall_time_s: float | None = None,
+                    config_source: str | None = None) -> dict[str, Any]:
+    """The summary dictionary (written as summary.json)."""
+    config = dict(config or {})
+    cadence = config.get("gait_reference", {}).get("cadence_steps_per_min")
+    cycle_s = 120.0 / cadence if cadence else infer_cycle_s(run)
+    period_s = config.get("plant", {}).get("period_s")
+    summary: dict[str, Any] = {
+        "bag": str(run.bag_dir),
+        "tracking": tracking_metrics(run, cycle_s),
+        "loop": loop_stats(run, period_s, wall_time_s),
+    }
+    mode = config.get("plant", {}).get("mode")
+    if mode:
+        summary["loop"]["mode"] = mode
+    if run.joint_states is not None:
+        summary["joint_range_deg"] = {j: _range(run.joint_states.position[j], RAD2DEG)
+                                      for j in (T.HIP, T.KNEE, T.ANKLE, T.FOURBAR_DRIVE) if j in run.joint_states.position}
+    if run.pam_state is not None:
+        v = run.pam_state.values
+        summary["muscles"] = {
+            side: {
+                "pressure_kpa": _range(v[f"{side}_pressure_pa"], 1e-3),
+                "contraction": _range(v[f"{side}_contraction"]),
+                "force_n": _range(v[f"{side}_force_n"]),
+            }
+            for side in ("flexor", "extensor")
+        }
+        summary["knee_torque_nm"] = _range(v["knee_torque_nm"])
+    if run.pam_pressures is not None:
+        v = run.pam_pressures.values
+        summary["pressure_setpoints_kpa"] = {side: _range(v[f"{side}_setpoint_pa"], 1e-3) for side in ("flexor", "extensor")}
+        summary["saturated_cycles"] = int(np.sum(v["saturated"] > 0.5))
+    if run.closure is not None:
+        summary["fourbar_closure_error_max_m"] = float(np.nanmax(np.abs(run.closure.values["closure_error_m"])))
+    summary["message_counts"] = dict(sorted(run.message_counts.items()))
+    if config:
+        summary["configuration"] = config
+    if config_source:
+        summary["configuration_source"] = config_source
+    summary["versions"] = versions()
+    return summary
+
+
+def read_run_config(run_dir: Path) -> dict[str, Any] | None:
+    """The configuration as run (``config.yaml`` beside the bag), flattened per node, if present."""
+    path = run_dir / "config.yaml"
+    if not path.is_file():
+        return None
+    from ..config import _flatten
+
+    doc = yaml.safe_load(path.read_text()) or {}
+    out = {}
+    for node, body in doc.items():
+        flat: dict[str, Any] = {}
+        _flatten("", (body or {}).get("ros__parameters", {}) or {}, flat)
+        out[node] = flat
+    return out
+
+
+def bag_dir_of(path: Path) -> Path:
+    """A run directory's bag (``DIR/bag``), or ``path`` itself when it is a bag."""
+    path = Path(path)
+    return path / "bag" if (path / "bag").is_dir() else path
+
+
+def write_results(out_dir: Path, config: Mapping[str, Any] | None = None, config_source: str | None = None,
+                  wall_time_s: float | None = None, plots: bool = True) -> dict[str, Any]:
+    """Compute summary.json (and plots/) for a run directory or bag; return the summary."""
+    out_dir = Path(out_dir)
+    bag = bag_dir_of(out_dir)
+    run = load_run(bag)
+    if config is None:
+        config = read_run_config(out_dir)
+    summary = compute_summary(run, config, wall_time_s, config_source)
+    if wall_time_s is None:
+        previous = out_dir / "summary.json"
+        if previous.is_file():  # keep the wall-clock figures a bag cannot know
+            try:
+                old = json.loads(previous.read_text()).get("loop", {})
+                for key in ("wall_time_s", "real_time_factor", "cycle_time_ms", "late_commands"):
+                    if key in old:
+                        summary["loop"][key] = old[key]
+            except (ValueError, AttributeError):
+                pass
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    if plots:
+        from .plots import make_plots
+
+        summary["plots"] = [str(p) for p in make_plots(run, out_dir / "plots", summary)]
+        (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    return summary

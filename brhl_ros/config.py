@@ -1,0 +1,140 @@
+"""Experiment configuration files: ROS 2 parameter files checked before anything starts.
+
+A configuration is a ROS 2 parameter file (``<node>: ros__parameters: {...}``) holding the
+parameters of the loop's nodes. :func:`load_experiment` reads one, refuses a malformed file, an
+unknown node or key, a value of the wrong type or out of range (naming the file, the key and what
+is allowed) and returns the flat ``{node: {dotted.name: value}}`` that :func:`write_params_file`
+writes back for ``--ros-args --params-file``.
+"""
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .errors import ConfigError
+
+#: The nodes an experiment configures, with the module that defines each one's parameters.
+NODE_MODULES = {
+    "plant": "brhl_ros.nodes.plant",
+    "gait_reference": "brhl_ros.nodes.gait_reference",
+    "pid_controller": "brhl_ros.nodes.pid_controller",
+    "pam_driver": "brhl_ros.nodes.pam_driver",
+    "recorder": "brhl_ros.nodes.recorder",
+}
+
+#: Parameters every rclpy node has without declaring them.
+ROS_BUILTIN_PARAMS = {"use_sim_time": False}
+
+
+def node_specs(node: str):
+    """``(specs, validator)`` of a node: its ParamSpec tuple ``PARAMS`` and optional ``validate_params``."""
+    module = importlib.import_module(NODE_MODULES[node])
+    return tuple(module.PARAMS), getattr(module, "validate_params", None)
+
+
+def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
+    if isinstance(value, Mapping):
+        for key, sub in value.items():
+            if not isinstance(key, str):
+                raise ConfigError(f"key {key!r} under {prefix or 'ros__parameters'} must be a string")
+            _flatten(f"{prefix}.{key}" if prefix else key, sub, out)
+    else:
+        out[prefix] = value
+
+
+def parse_experiment(text: str, source: str) -> dict[str, dict[str, Any]]:
+    """Parse configuration text into ``{node: {dotted.name: value}}`` and validate it.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``source``, the node, the key, the value and what is allowed.
+    """
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"{source}: malformed YAML{where}: {problem}") from None
+    if doc is None:
+        doc = {}
+    if not isinstance(doc, Mapping):
+        raise ConfigError(f"{source}: must be a mapping of node names to 'ros__parameters', not {type(doc).__name__}")
+    out: dict[str, dict[str, Any]] = {}
+    for node, body in doc.items():
+        if node not in NODE_MODULES:
+            raise ConfigError(f"{source}: unknown node {node!r} (known: {', '.join(NODE_MODULES)})")
+        if not isinstance(body, Mapping) or set(body) != {"ros__parameters"}:
+            raise ConfigError(f"{source}: {node}: must hold exactly one key 'ros__parameters'")
+        params = body["ros__parameters"] or {}
+        if not isinstance(params, Mapping):
+            raise ConfigError(f"{source}: {node}.ros__parameters must be a mapping")
+        flat: dict[str, Any] = {}
+        _flatten("", params, flat)
+        out[node] = flat
+    for node, flat in out.items():
+        check_node_params(node, flat, source)
+    return out
+
+
+def check_node_params(node: str, flat: Mapping[str, Any], source: str) -> None:
+    """Refuse unknown keys and bad values of one node's parameters (ConfigError naming them)."""
+    specs, validator = node_specs(node)
+    by_name = {s.name: s for s in specs}
+    for key, value in flat.items():
+        if key in ROS_BUILTIN_PARAMS:
+            if not isinstance(value, type(ROS_BUILTIN_PARAMS[key])):
+                raise ConfigError(f"{source}: {node}.{key} ({value!r}) must be true or false")
+            continue
+        spec = by_name.get(key)
+        if spec is None:
+            raise ConfigError(f"{source}: {node}: unknown key {key!r} (known: {', '.join(sorted(by_name))})")
+        reason = spec.check(value)
+        if reason:
+            raise ConfigError(f"{source}: {node}.{reason} (allowed: {spec.allowed()})")
+    if validator is not None:
+        merged = {s.name: s.default for s in specs}
+        merged.update({k: v for k, v in flat.items() if k in by_name})
+        reason = validator(merged)
+        if reason:
+            raise ConfigError(f"{source}: {node}: {reason}")
+
+
+def load_experiment(path: str | Path) -> dict[str, dict[str, Any]]:
+    """Read and validate a configuration file (see :func:`parse_experiment`)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such configuration file") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot be read ({exc.__class__.__name__})") from None
+    return parse_experiment(text, str(path))
+
+
+def _nest(flat: Mapping[str, Any]) -> dict[str, Any]:
+    nested: dict[str, Any] = {}
+    for key, value in flat.items():
+        here = nested
+        parts = key.split(".")
+        for part in parts[:-1]:
+            here = here.setdefault(part, {})
+        here[parts[-1]] = list(value) if isinstance(value, tuple) else value
+    return nested
+
+
+def to_yaml(config: Mapping[str, Mapping[str, Any]]) -> str:
+    """The configuration as a ROS 2 parameter file."""
+    doc = {node: {"ros__parameters": _nest(flat)} for node, flat in config.items()}
+    return yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
+
+
+def write_params_file(config: Mapping[str, Mapping[str, Any]], path: str | Path) -> Path:
+    """Write ``config`` as a ROS 2 parameter file at ``path`` and return the path."""
+    path = Path(path)
+    path.write_text(to_yaml(config))
+    return path
