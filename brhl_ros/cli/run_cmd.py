@@ -15,10 +15,8 @@ the first cycle, supervises, and writes the results directory::
 from __future__ import annotations
 
 import argparse
-import copy
 import datetime as _dt
-import json
-import os
+import math
 import signal
 import sys
 import time
@@ -83,6 +81,7 @@ class RunResult:
     sim_time_s: float
     wall_time_s: float
     cycles_done: int
+    interrupted: str | None = None
     summary: dict | None = None
 
 
@@ -98,7 +97,9 @@ def build_config(options: RunOptions) -> tuple[dict[str, dict[str, Any]], str]:
         raise ConfigError(f"--cadence ({cadence}) must be in [95, 125] steps/min")
     config["gait_reference"]["cadence_steps_per_min"] = float(cadence)
     cycle_s = 120.0 / cadence
-    config["plant"]["duration_s"] = round(options.cycles * cycle_s, 9)
+    period_s = float(config["plant"].get("period_s", 0.005))
+    # whole control periods covering the whole gait cycles asked for
+    config["plant"]["duration_s"] = round(math.ceil(options.cycles * cycle_s / period_s - 1e-9) * period_s, 9)
     config["plant"]["autostart"] = False
     config["plant"]["cadence_steps_per_min"] = float(cadence)
     if options.mode is not None:
@@ -236,6 +237,7 @@ def run_experiment(options: RunOptions) -> RunResult:
                 for s in (signal.SIGINT, signal.SIGTERM)}
     watcher = None
     failure: str | None = None
+    interrupted: str | None = None
     t_start = time.monotonic()
     t_first = None
     try:
@@ -275,7 +277,7 @@ def run_experiment(options: RunOptions) -> RunResult:
             executor.spin_once(timeout_sec=0.02)
             now = time.monotonic()
             if stop_requested:
-                failure = f"interrupted ({stop_requested[0]})"
+                interrupted = stop_requested[0]
                 break
             plant = group.children["plant"]
             if plant.poll() == 0:
@@ -297,7 +299,7 @@ def run_experiment(options: RunOptions) -> RunResult:
         progress.end()
         wall_s = time.monotonic() - (t_first or t_start)
         sim_s = max(watcher.clock_ns, 0) / 1e9 if watcher else 0.0
-        if failure is None:
+        if failure is None and interrupted is None:
             time.sleep(0.3)  # the recorder takes the plant's last messages
         group.stop_all(last=("recorder",))
         if watcher is not None:
@@ -309,9 +311,9 @@ def run_experiment(options: RunOptions) -> RunResult:
     recorder = group.children.get("recorder")
     if recorder is not None and recorder.poll() not in (0, None, -signal.SIGINT):
         failure = failure or f"node recorder {describe_exit(recorder.poll())}: {recorder.last_error_line()}"
-    result = RunResult(out_dir, bag_dir, sim_s, wall_s, int(round(sim_s / cycle_s * 1000)) // 1000)
+    result = RunResult(out_dir, bag_dir, sim_s, wall_s, int(round(sim_s / cycle_s * 1000)) // 1000, interrupted=interrupted)
     if failure is not None:
-        raise BrhlError(f"{failure} (results so far in {out_dir})")
+        raise BrhlError(f"{failure} (bag so far in {bag_dir})")
     from ..analysis.summary import write_results
 
     result.summary = write_results(out_dir, config=config, config_source=source, wall_time_s=wall_s)
@@ -345,6 +347,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 raise ConfigError(f"--set: unknown node {node!r} (known: {', '.join(NODE_MODULES)})")
     result = run_experiment(options)
     s = result.summary or {}
+    if result.interrupted:
+        print(f"brhl run: interrupted ({result.interrupted}) at t = {result.sim_time_s:.2f} s; the bag is kept", file=sys.stderr)
     print(f"results: {result.out_dir}")
     print(f"  bag: {result.bag_dir}")
     print(f"  plots: {result.out_dir / 'plots'}")
@@ -358,7 +362,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if loop:
         print(f"  {loop.get('cycles', 0)} control cycles, {result.sim_time_s:.2f} s simulated in {result.wall_time_s:.2f} s "
               f"(real-time factor {loop.get('real_time_factor', 0):.2f})")
-    return 0
+    return 130 if result.interrupted else 0
 
 
 def register(sub) -> None:

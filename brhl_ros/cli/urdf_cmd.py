@@ -1,0 +1,48 @@
+"""``brhl urdf``: write the leg's URDF generated from the leg, four-bar and sprocket models.
+
+``brhl urdf --out urdf/brhl_leg.urdf`` regenerates the committed file; ``brhl urdf --check FILE``
+exits 1 when FILE differs from what the models give (a stale URDF), 0 when it matches.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+
+
+def _cmd_urdf(args: argparse.Namespace) -> int:
+    from ..sim.urdf_gen import generate_urdf
+
+    text = generate_urdf()
+    if args.check is not None:
+        path = Path(args.check)
+        if not path.is_file():
+            raise ConfigError(f"{path}: no such file")
+        if path.read_text() != text:
+            print(f"{path} differs from the URDF the models give (regenerate it with `brhl urdf --out {path}`)",
+                  file=sys.stderr)
+            return 1
+        print(f"{path} matches the models")
+        return 0
+    if args.out is None or str(args.out) == "-":
+        sys.stdout.write(text)
+        return 0
+    out = Path(args.out)
+    if out.parent and not out.parent.is_dir():
+        raise ConfigError(f"--out {out}: directory {out.parent} does not exist")
+    out.write_text(text)
+    print(out)
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add the ``urdf`` sub-command."""
+    parser = subparsers.add_parser("urdf", help="generate the leg's URDF from the models",
+                                   description=__doc__.splitlines()[0])
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--out", type=Path, default=None, help="file to write (default or '-': standard output)")
+    group.add_argument("--check", type=Path, default=None, metavar="FILE",
+                       help="compare FILE with the generated URDF (exit 1 if it differs)")
+    parser.set_defaults(func=_cmd_urdf)

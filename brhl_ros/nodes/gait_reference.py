@@ -1,0 +1,95 @@
+"""gait_reference node: Winter's normal gait as a stamped joint reference, published ahead of the loop.
+
+On every ``/clock`` time t (read from the message itself, independent of ``use_sim_time``) it publishes
+the samples ``k * period_s`` not yet published up to ``t + REFERENCE_LOOKAHEAD * period_s`` on
+``/gait/reference`` (sensor_msgs/JointState: hip, knee, ankle; position rad, velocity rad/s), one sample
+per message stamped at its own time, so the controller holds the sample for t before the plant's state
+for t arrives. A clock that goes back (a new run) restarts the sequence at that time.
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+from rclpy.node import Node
+
+from .. import topics
+from ..models import gait
+from .base import ParamSpec, declare_params, run_node
+from .control_io import new_joint_state, set_stamp
+
+PARAMS = (
+    ParamSpec("cadence_steps_per_min", gait.DEFAULT_CADENCE, "walking cadence (one gait cycle = two steps)",
+              "steps/min", min=gait.CADENCE_MIN, max=gait.CADENCE_MAX),
+    ParamSpec("period_s", 0.005, "reference sample period (the control period)", "s", min=1e-4, max=0.1),
+    ParamSpec("harmonics", gait.DEFAULT_HARMONICS, "Fourier harmonics fitted to each joint of Winter's table",
+              min=1, max=24),
+    ParamSpec("limit_policy", "clip", "what to do where the reference leaves the leg's joint range",
+              choices=gait.LIMIT_POLICIES),
+    ParamSpec("limit_margin_deg", math.degrees(gait.DEFAULT_LIMIT_MARGIN_RAD),
+              "width of the smooth saturation band inside a violated limit (clip)", "deg", min=0.01, max=10.0),
+)
+
+
+def build_reference(values) -> gait.GaitReference:
+    """The gait model for a set of this node's parameter values."""
+    return gait.GaitReference(
+        cadence_steps_per_min=values["cadence_steps_per_min"],
+        harmonics=values["harmonics"],
+        limit_policy=values["limit_policy"],
+        limit_margin_rad=math.radians(values["limit_margin_deg"]),
+    )
+
+
+class GaitReferenceNode(Node):
+    """Publishes the gait reference ahead of each /clock tick."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("gait_reference", **kwargs)
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState
+
+        self.params = declare_params(self, PARAMS, on_change=self._on_change)
+        self._configure(self.params.values)
+        self._pub = self.create_publisher(JointState, topics.GAIT_REFERENCE, topics.loop_qos())
+        self._msg = new_joint_state(topics.REFERENCE_JOINTS)
+        self._next_k = None  # index of the next sample to publish
+        self.create_subscription(Clock, topics.CLOCK, self._on_clock, topics.clock_qos())
+
+    def _configure(self, values) -> None:
+        model = build_reference(values)  # raises ParameterError (BrhlError) -> rejected or fatal
+        self.model = model
+        self.period_ns = int(round(values["period_s"] * 1e9))
+        for report in model.limits:
+            if report.violated:
+                self.get_logger().warning(f"limit_policy {model.limit_policy}: {report.describe()}")
+
+    def _on_change(self, changed) -> None:
+        values = dict(self.params.values)
+        values.update(changed)
+        self._configure(values)
+        self._next_k = None  # restart the sequence at the next clock
+
+    def _on_clock(self, msg) -> None:
+        t_ns = topics.stamp_to_ns(msg.clock)
+        period = self.period_ns
+        first = -(-t_ns // period)  # ceil: the first sample at or after t
+        if self._next_k is None or first < self._next_k - topics.REFERENCE_LOOKAHEAD - 1:
+            self._next_k = first
+        last = (t_ns // period) + topics.REFERENCE_LOOKAHEAD
+        k = self._next_k
+        model, msg_out, pub = self.model, self._msg, self._pub
+        while k <= last:
+            s_ns = k * period
+            q, qd, _ = model.sample(s_ns * 1e-9)
+            set_stamp(msg_out, s_ns)
+            msg_out.position = q
+            msg_out.velocity = qd
+            pub.publish(msg_out)
+            k += 1
+        self._next_k = k
+
+
+def main(args=None) -> None:
+    """Entry point of the ``gait_reference`` executable."""
+    sys.exit(run_node(GaitReferenceNode, args))

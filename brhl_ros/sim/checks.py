@@ -1,0 +1,227 @@
+r"""Physics checks of the simulated leg, as functions (the tests assert on them) and a report.
+
+``python -m brhl_ros.sim.checks`` prints every number docs/plant.md quotes:
+
+- the compound-pendulum period of the straight leg swinging about the hip, against
+  ``T = 2 pi sqrt(I_hip / (m g d))`` computed from the URDF file's own masses, inertias and centres
+  of mass (:func:`urdf_hip_pendulum`, which reads the XML and knows nothing of PyBullet);
+- the drift of the mechanical energy of that swing over 10 s, relative to its swing energy
+  ``m g d (1 - cos a)``;
+- the loop-closure error and the knee's agreement with :func:`brhl_ros.models.fourbar.knee_angle`
+  while the muscles drive the knee through a gait's range (5 -> 65 -> 5 deg in one gait cycle);
+- the same when the knee hits its full-extension stop (impacts, then resting on it), the loop's worst case;
+- the CPU cost of one control cycle (5 physics steps with the muscle model at each, and the
+  state read-out).
+"""
+from __future__ import annotations
+
+import math
+import time
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..models import antagonistic, fourbar
+from .leg_sim import LegSim, SimSettings
+
+
+@dataclass(frozen=True)
+class HipPendulum:
+    """The straight leg as a compound pendulum about the hip (from the URDF file)."""
+
+    inertia_kgm2: float  #: about the hip axis
+    mass_kg: float
+    com_distance_m: float  #: hip to centre of mass
+    com_angle_rad: float  #: forward tilt of the hip-COM line from the vertical at zero joint angles
+    gravity_m_s2: float = 9.81
+
+    @property
+    def period_s(self) -> float:
+        """Small-swing period ``T = 2 pi sqrt(I / (m g d))``."""
+        return 2.0 * math.pi * math.sqrt(self.inertia_kgm2 / (self.mass_kg * self.gravity_m_s2 * self.com_distance_m))
+
+
+def urdf_hip_pendulum(path: str | Path, gravity_m_s2: float = 9.81) -> HipPendulum:
+    """Inertia about the hip, mass and COM of every link below the base, at zero joint angles.
+
+    Reads only the URDF text: link frames are the sums of the joint origins (all with rpy 0); the
+    inertia about y of a link whose inertial frame is pitched about y is its ``iyy``; parallel axes
+    ``I_hip = sum(iyy_i + m_i (x_i^2 + z_i^2))``.
+    """
+    root = ET.parse(str(path)).getroot()
+    parent_joint = {j.find("child").get("link"): j for j in root.iter("joint")}
+
+    def link_origin(link: str) -> tuple[float, float]:
+        x = z = 0.0
+        while link in parent_joint:
+            j = parent_joint[link]
+            o = j.find("origin")
+            if o.get("rpy", "0 0 0") != "0 0 0":
+                raise ValueError(f"joint {j.get('name')} has rpy {o.get('rpy')}: only rpy 0 0 0 is supported")
+            ox, _, oz = map(float, o.get("xyz").split())
+            x, z = x + ox, z + oz
+            link = j.find("parent").get("link")
+        return x, z
+
+    mass = inertia = mx = mz = 0.0
+    for link in root.iter("link"):
+        name = link.get("name")
+        if name not in parent_joint:  # the fixed base
+            continue
+        ine = link.find("inertial")
+        roll, _, yaw = map(float, ine.find("origin").get("rpy", "0 0 0").split())
+        if roll != 0.0 or yaw != 0.0:
+            raise ValueError(f"link {name}: inertial rpy must be a pitch only")
+        cx, _, cz = map(float, ine.find("origin").get("xyz").split())
+        lx, lz = link_origin(name)
+        x, z = lx + cx, lz + cz
+        m = float(ine.find("mass").get("value"))
+        mass += m
+        mx += m * x
+        mz += m * z
+        inertia += float(ine.find("inertia").get("iyy")) + m * (x * x + z * z)
+    return HipPendulum(inertia, mass, math.hypot(mx, mz) / mass, math.atan2(mx, -mz), gravity_m_s2)
+
+
+def swing(sim: LegSim, pendulum: HipPendulum, amplitude_rad: float, duration_s: float) -> list[float]:
+    """Hip angle about the equilibrium at every physics step of a free swing, knee held straight.
+
+    The leg starts at rest ``amplitude_rad`` in front of its equilibrium (hip flexion tilts the leg
+    forward; the COM lies ``com_angle_rad`` ahead of the vertical at hip 0).
+    """
+    sim.hold_drive(0.0)
+    eq = -pendulum.com_angle_rad
+    sim.reset(hip_rad=eq + amplitude_rad)
+    n = int(round(duration_s / sim.settings.physics_dt_s))
+    return [sim.step(1).position_rad[0] - eq for _ in range(n)]
+
+
+def measured_period_s(angles: list[float], dt_s: float) -> float:
+    """Mean interval between downward zero crossings (linearly interpolated) of a swing."""
+    crossings = []
+    for i in range(len(angles) - 1):
+        a, b = angles[i], angles[i + 1]
+        if a > 0.0 >= b:
+            crossings.append((i + a / (a - b)) * dt_s)
+    if len(crossings) < 2:
+        raise ValueError(f"the swing crossed zero {len(crossings)} times: too short to measure a period")
+    return (crossings[-1] - crossings[0]) / (len(crossings) - 1)
+
+
+def energy_drift(sim: LegSim, pendulum: HipPendulum, amplitude_rad: float = math.radians(5.0),
+                 duration_s: float = 10.0, sample_steps: int = 100) -> float:
+    """Largest |E(t) - E(0)| over a free swing, as a fraction of the swing energy ``m g d (1 - cos a)``."""
+    swing(sim, pendulum, amplitude_rad, 0.0)
+    e0 = sim.mechanical_energy_j()
+    worst = 0.0
+    for _ in range(int(round(duration_s / sim.settings.physics_dt_s / sample_steps))):
+        sim.step(sample_steps)
+        worst = max(worst, abs(sim.mechanical_energy_j() - e0))
+    swing_energy = pendulum.mass_kg * pendulum.gravity_m_s2 * pendulum.com_distance_m * (1.0 - math.cos(amplitude_rad))
+    return worst / swing_energy
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Outcome of :func:`knee_sweep`."""
+
+    max_closure_error_m: float
+    max_knee_model_error_rad: float  #: |plant knee - fourbar.knee_angle(plant drive angle)|
+    knee_min_rad: float
+    knee_max_rad: float
+    cycles: int
+    cpu_s: float  #: thread CPU time spent in LegSim.step (the physics steps and the read-out)
+
+
+def knee_sweep(urdf_path: str | Path, settings: SimSettings | None = None, knee_lo_rad: float = math.radians(5.0),
+               knee_hi_rad: float = math.radians(65.0), cycle_s: float = 1.1429, period_s: float = 0.005) -> SweepResult:
+    """The muscles drive the knee lo -> hi -> lo (raised cosine) in one gait cycle, hip held at 0.
+
+    A PD law on the knee (300 N m/rad, 10 N m s/rad) gives a knee torque, the four-bar ratio turns it
+    into a drive torque and :func:`brhl_ros.models.antagonistic.inverse_pressures` into pressures;
+    the hip is held by a PD torque (400 N m/rad, 20 N m s/rad).
+    """
+    sim = LegSim(urdf_path, settings)
+    try:
+        n_steps = int(round(period_s / sim.settings.physics_dt_s))
+        sim.reset(0.0, knee_lo_rad)
+        closure = knee_err = cpu = 0.0
+        lo, hi = math.inf, -math.inf
+        w = 2.0 * math.pi / cycle_s
+        cycles = int(round(cycle_s / period_s))
+        for c in range(cycles):
+            t = (c + 1) * period_s
+            ref = knee_lo_rad + 0.5 * (knee_hi_rad - knee_lo_rad) * (1.0 - math.cos(w * t))
+            rate = 0.5 * (knee_hi_rad - knee_lo_rad) * w * math.sin(w * t)
+            st = sim.state
+            sim.set_hip_torque(-400.0 * st.position_rad[0] - 20.0 * st.velocity_rad_s[0])
+            theta = st.position_rad[1]
+            knee_nm = 300.0 * (ref - st.knee_rad) + 10.0 * (rate - st.knee_rate_rad_s)
+            cmd = antagonistic.inverse_pressures(knee_nm * fourbar.knee_angle_derivative(theta), theta)
+            sim.set_pressures(cmd.p1_pa, cmd.p2_pa)
+            t0 = time.thread_time()
+            st = sim.step(n_steps)
+            cpu += time.thread_time() - t0
+            closure = max(closure, st.closure_error_m)
+            knee_err = max(knee_err, abs(st.knee_rad - fourbar.knee_angle(st.position_rad[1])))
+            lo, hi = min(lo, st.knee_rad), max(hi, st.knee_rad)
+        return SweepResult(closure, knee_err, lo, hi, cycles, cpu)
+    finally:
+        sim.close()
+
+
+def extension_stop(urdf_path: str | Path, settings: SimSettings | None = None, duration_s: float = 1.0,
+                   period_s: float = 0.005) -> SweepResult:
+    """The extensor (400 kPa, flexor vented) drives the knee from 60 deg at -6 rad/s into its full-extension
+    stop; it rebounds and comes to rest against it, the hip swinging freely. The loop's worst case: at
+    each impact the drive's joint limit and the loop closure take the impulse together."""
+    sim = LegSim(urdf_path, settings)
+    try:
+        n_steps = int(round(period_s / sim.settings.physics_dt_s))
+        sim.reset(0.3, math.radians(60.0), knee_rate_rad_s=-6.0)
+        sim.set_pressures(0.0, 400e3)
+        closure = knee_err = cpu = 0.0
+        lo, hi = math.inf, -math.inf
+        cycles = int(round(duration_s / period_s))
+        for _ in range(cycles):
+            t0 = time.thread_time()
+            st = sim.step(n_steps)
+            cpu += time.thread_time() - t0
+            closure = max(closure, st.closure_error_m)
+            knee_err = max(knee_err, abs(st.knee_rad - fourbar.knee_angle(max(st.position_rad[1], 0.0))))
+            lo, hi = min(lo, st.knee_rad), max(hi, st.knee_rad)
+        return SweepResult(closure, knee_err, lo, hi, cycles, cpu)
+    finally:
+        sim.close()
+
+
+def main() -> int:
+    """Print the physics checks (``python -m brhl_ros.sim.checks``)."""
+    from ..resources import share_file
+
+    urdf = share_file("urdf", "brhl_leg.urdf")
+    pend = urdf_hip_pendulum(urdf)
+    with LegSim(urdf) as sim:
+        angles = swing(sim, pend, math.radians(3.0), 6.0)
+        period = measured_period_s(angles, sim.settings.physics_dt_s)
+    with LegSim(urdf) as sim:
+        drift = energy_drift(sim, pend)
+    print(f"URDF leg: {pend.mass_kg:.4f} kg, I_hip {pend.inertia_kgm2:.5f} kg m^2, hip-COM {pend.com_distance_m:.5f} m")
+    print(f"pendulum period: expected {pend.period_s:.5f} s, measured {period:.5f} s "
+          f"({100.0 * (period / pend.period_s - 1.0):+.3f} %)")
+    print(f"energy drift over 10 s (5 deg swing): {100.0 * drift:.4f} % of the swing energy")
+    for label, settings in (("default", SimSettings()), ("plain PGS", SimSettings(erp=0.2, inner_iterations=1))):
+        r = knee_sweep(urdf, settings)
+        label = (f"{label} (erp {settings.erp:g}, {settings.solver_iterations} iterations, "
+                 f"{settings.inner_iterations} inner)")
+        print(f"knee sweep {math.degrees(r.knee_min_rad):.1f}-{math.degrees(r.knee_max_rad):.1f} deg, {label}: "
+              f"closure max {r.max_closure_error_m:.3g} m, knee vs model max {math.degrees(r.max_knee_model_error_rad):.2g} deg, "
+              f"{1e6 * r.cpu_s / r.cycles:.0f} us CPU per 5-step cycle")
+    r = extension_stop(urdf)
+    print(f"extension stop (impact at 6 rad/s, rebounds, rest on the stop): closure max {r.max_closure_error_m:.3g} m, "
+          f"knee min {math.degrees(r.knee_min_rad):.2f} deg, {1e6 * r.cpu_s / r.cycles:.0f} us CPU per 5-step cycle")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

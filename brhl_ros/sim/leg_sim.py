@@ -1,0 +1,474 @@
+r"""The leg in PyBullet: torque-driven hip, PAM-driven four-bar knee, closed loop, no ROS.
+
+:class:`LegSim` loads the generated URDF (:mod:`brhl_ros.sim.urdf_gen`) with its own physics client
+(several can live in one process), closes the four-bar loop with a point-to-point constraint at the
+cut joint and steps the multibody at ``physics_dt_s``.
+
+Actuation, applied at every physics step (PyBullet clears joint torques after each step):
+
+- hip: the commanded torque (an ideal motor), ``TORQUE_CONTROL``;
+- knee: the antagonistic PAM pair on the sprocket. Each step reads the drive-shaft angle ``theta``
+  and rate, and applies the drive torque of :func:`brhl_ros.models.antagonistic.joint_torque`
+  (contractions ``e = e0 +- r theta / L0``, forces from :func:`brhl_ros.models.pam.force` at the
+  muscles' current pressures, ``T = r (F_flexor - F_extensor)``) on ``fourbar_drive``; the force
+  therefore follows the angle between control updates;
+- ankle (``ankle_mode``): ``locked`` at neutral or ``gait`` (a stiff position servo, PyBullet's
+  ``POSITION_CONTROL`` with a torque bound), or ``torque`` (a commanded torque).
+
+Physics settings and why:
+
+- PyBullet's default velocity motors are switched off (``VELOCITY_CONTROL``, force 0), and the
+  default link and joint damping removed (``linearDamping = angularDamping = jointDamping = 0``), so
+  the leg is a lossless multibody unless :attr:`SimSettings.drive_damping_nm_s` adds a documented
+  viscous torque on the drive shaft.
+- The cut joint is a ``JOINT_POINT2POINT`` constraint. PyBullet holds it only through the global
+  ``erp`` (error reduction per step) and the solver iterations; its ``maxForce`` is converted into an
+  impulse bound per step, so it is set far above any loop force (:attr:`SimSettings.constraint_max_force_n`).
+  The bars are light next to the shank, so the constraint's rows are ill-conditioned and plain
+  projected Gauss-Seidel converges slowly: with 50 iterations and ``erp`` 0.2 the loop opens by a
+  few tenths of a millimetre in gait; ``erp`` 1 (the whole position error corrected each step)
+  and 3 inner iterations per constraint (``numNonContactInnerIterations``) close it to
+  micrometres (docs/plant.md has the numbers).
+- ``URDF_USE_INERTIA_FROM_FILE``: the URDF's inertias, not ones guessed from the collision shapes.
+
+Angles: ``knee = fourbar_drive + fourbar_shank`` (thigh-shank flexion); the knee-equivalent PAM
+torque is ``T_knee = T_drive / (d knee / d theta)`` (virtual work, :func:`brhl_ros.models.fourbar.knee_angle_derivative`).
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import ParameterError
+from ..models import antagonistic
+from ..models import fourbar as fb
+from .urdf_gen import LegGeometry, leg_geometry
+
+ANKLE_MODES = ("locked", "gait", "torque")
+#: Revolute joints in the order of :attr:`LegState.joint_position_rad` (the URDF names).
+SIM_JOINTS = ("hip", "fourbar_drive", "fourbar_posterior", "fourbar_shank", "ankle")
+_HIP, _DRIVE, _POST, _SHANK, _ANKLE = range(5)
+_FD_STEP_RAD = 1e-6
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Engine and actuator settings of :class:`LegSim` (SI units).
+
+    Attributes
+    ----------
+    physics_dt_s : float
+        Physics step (default 1 ms).
+    solver_iterations : int
+        Constraint-solver (projected Gauss-Seidel) iterations per step.
+    inner_iterations : int
+        Inner iterations of the non-contact constraints per solver iteration
+        (``numNonContactInnerIterations``): the light bars make the loop's constraint rows
+        ill-conditioned, and these iterations are what closes it to micrometres.
+    erp : float
+        Error reduction parameter of the non-contact constraints (the loop closure, joint limits), in (0, 1].
+    constraint_max_force_n : float
+        Force bound of the loop-closure constraint.
+    ankle_mode : str
+        ``locked`` | ``gait`` | ``torque``.
+    ankle_servo_max_torque_nm : float
+        Torque bound of the ankle's position servo (``locked``, ``gait``).
+    ankle_servo_position_gain, ankle_servo_velocity_gain : float
+        PyBullet position-servo gains of the ankle (fraction of the error removed per step).
+    drive_damping_nm_s : float
+        Explicit viscous torque ``-c theta_dot`` on the drive shaft (0: none).
+    gravity_m_s2 : float
+        Gravitational acceleration (along -z).
+    hip_height_m : float
+        Height of the hip above the world origin (display only: the leg touches nothing).
+    gui : bool
+        Open PyBullet's window instead of the headless engine.
+    """
+
+    physics_dt_s: float = 0.001
+    solver_iterations: int = 50
+    inner_iterations: int = 3
+    erp: float = 1.0
+    constraint_max_force_n: float = 1.0e5
+    ankle_mode: str = "locked"
+    ankle_servo_max_torque_nm: float = 300.0
+    ankle_servo_position_gain: float = 0.2
+    ankle_servo_velocity_gain: float = 1.0
+    drive_damping_nm_s: float = 0.0
+    gravity_m_s2: float = 9.81
+    hip_height_m: float = 1.0
+    gui: bool = False
+
+    def __post_init__(self) -> None:
+        def positive(name: str) -> None:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                raise ParameterError(f"{name} ({value}) must be finite and > 0")
+
+        for name in ("physics_dt_s", "constraint_max_force_n", "ankle_servo_max_torque_nm"):
+            positive(name)
+        if self.physics_dt_s > 0.01:
+            raise ParameterError(f"physics_dt_s ({self.physics_dt_s}) must be <= 0.01 s for the loop to hold")
+        for name in ("solver_iterations", "inner_iterations"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ParameterError(f"{name} ({value!r}) must be an integer >= 1")
+        for name in ("erp", "ankle_servo_position_gain", "ankle_servo_velocity_gain"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 < value <= 1.0):
+                raise ParameterError(f"{name} ({value}) must be in (0, 1]")
+        if self.ankle_mode not in ANKLE_MODES:
+            raise ParameterError(f"ankle_mode ({self.ankle_mode!r}) must be one of {', '.join(ANKLE_MODES)}")
+        for name in ("drive_damping_nm_s", "gravity_m_s2"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ParameterError(f"{name} ({value}) must be finite and >= 0")
+
+
+class LegState:
+    """The leg's state after a step: the simulation fills one instance in place (no allocation).
+
+    Attributes (SI units): ``time_ns``; ``position_rad``, ``velocity_rad_s``, ``effort_nm``: lists in
+    :data:`SIM_JOINTS` order; ``knee_rad``, ``knee_rate_rad_s``, ``knee_torque_nm`` (thigh-shank);
+    ``pressure_pa``, ``contraction``, ``force_n``: (flexor, extensor) lists; ``drive_torque_nm``;
+    ``closure_error_m``.
+    """
+
+    __slots__ = ("time_ns", "position_rad", "velocity_rad_s", "effort_nm", "knee_rad", "knee_rate_rad_s",
+                 "knee_torque_nm", "pressure_pa", "contraction", "force_n", "drive_torque_nm", "closure_error_m")
+
+    def __init__(self) -> None:
+        self.time_ns = 0
+        self.position_rad = [0.0] * len(SIM_JOINTS)
+        self.velocity_rad_s = [0.0] * len(SIM_JOINTS)
+        self.effort_nm = [0.0] * len(SIM_JOINTS)
+        self.knee_rad = 0.0
+        self.knee_rate_rad_s = 0.0
+        self.knee_torque_nm = 0.0
+        self.pressure_pa = [0.0, 0.0]
+        self.contraction = [0.0, 0.0]
+        self.force_n = [0.0, 0.0]
+        self.drive_torque_nm = 0.0
+        self.closure_error_m = 0.0
+
+
+def _rotate(q: tuple, v: tuple) -> tuple[float, float, float]:
+    """Rotate the vector ``v`` by the unit quaternion ``q = (x, y, z, w)``: ``v + 2 w (u x v) + 2 u x (u x v)``."""
+    x, y, z, w = q
+    vx, vy, vz = v
+    tx = 2.0 * (y * vz - z * vy)
+    ty = 2.0 * (z * vx - x * vz)
+    tz = 2.0 * (x * vy - y * vx)
+    return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz, vz + w * tz + x * ty - y * tx)
+
+
+class LegSim:
+    """One simulated leg with its own PyBullet client.
+
+    Parameters
+    ----------
+    urdf_path
+        The leg's URDF (``urdf/brhl_leg.urdf``), generated from ``geometry``.
+    settings
+        Engine and actuator settings.
+    geometry
+        The geometry the URDF was generated from (default :func:`brhl_ros.sim.urdf_gen.leg_geometry`):
+        it gives the cut joint's points and the four-bar model.
+    joint
+        The antagonistic PAM joint on the drive shaft (default ``antagonistic.DEFAULT_KNEE_JOINT``).
+
+    Raises
+    ------
+    ParameterError
+        If the URDF is missing, unreadable, lacks one of the leg's joints or links, or does not
+        match the four-bar model (a stale file).
+    """
+
+    def __init__(self, urdf_path: str | Path, settings: SimSettings | None = None,
+                 geometry: LegGeometry | None = None, joint=None) -> None:
+        import pybullet as p
+
+        self._p = p
+        self.settings = s = SimSettings() if settings is None else settings
+        self.geometry = g = leg_geometry() if geometry is None else geometry
+        self.joint = antagonistic.DEFAULT_KNEE_JOINT if joint is None else joint
+        self._joint_torque = antagonistic.joint_torque
+        self._knee_params = g.knee
+        path = Path(urdf_path)
+        if not path.is_file():
+            raise ParameterError(f"URDF file ({path}) does not exist (generate it with `brhl urdf --out {path}`)")
+        if s.gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            # PyBullet's window would end the whole process on a failed X connection
+            raise ParameterError("gui (true) needs a display, but DISPLAY is not set")
+        self._cid = cid = p.connect(p.GUI if s.gui else p.DIRECT)
+        try:
+            p.resetSimulation(physicsClientId=cid)
+            p.setGravity(0.0, 0.0, -s.gravity_m_s2, physicsClientId=cid)
+            p.setPhysicsEngineParameter(fixedTimeStep=s.physics_dt_s, numSolverIterations=s.solver_iterations,
+                                        numNonContactInnerIterations=s.inner_iterations,
+                                        numSubSteps=0, erp=s.erp, deterministicOverlappingPairs=1,
+                                        physicsClientId=cid)
+            try:
+                self.body = body = p.loadURDF(str(path), basePosition=(0.0, 0.0, s.hip_height_m), useFixedBase=True,
+                                              flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
+            except p.error:
+                raise ParameterError(f"URDF {path} cannot be loaded (not a valid URDF; regenerate it with "
+                                     f"`brhl urdf --out {path}`)") from None
+            joints, links = {}, {}
+            for i in range(p.getNumJoints(body, physicsClientId=cid)):
+                info = p.getJointInfo(body, i, physicsClientId=cid)
+                joints[info[1].decode()] = i
+                links[info[12].decode()] = i
+            missing = [n for n in SIM_JOINTS if n not in joints] + [n for n in ("posterior_bar", "shank") if n not in links]
+            if missing:
+                raise ParameterError(f"URDF {path} lacks {', '.join(missing)} (regenerate it with `brhl urdf`)")
+            self.joint_index = {n: joints[n] for n in SIM_JOINTS}
+            self.link_index = links
+            self._idx = [joints[n] for n in SIM_JOINTS]
+            for link in range(-1, p.getNumJoints(body, physicsClientId=cid)):
+                p.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                                 physicsClientId=cid)
+            p.setJointMotorControlArray(body, self._idx, p.VELOCITY_CONTROL, forces=[0.0] * len(self._idx),
+                                        physicsClientId=cid)
+            # Cut joint: constraint frames are relative to each link's centre-of-mass (inertial) frame.
+            self._post_link, self._shank_link = links["posterior_bar"], links["shank"]
+            self._post_point = g.closure_on_posterior_bar_m
+            self._shank_point = g.closure_on_shank_m
+            parent = self._in_com_frame(self._post_link, self._post_point)
+            child = self._in_com_frame(self._shank_link, self._shank_point)
+            self.constraint_id = p.createConstraint(body, self._post_link, body, self._shank_link,
+                                                    p.JOINT_POINT2POINT, (0.0, 0.0, 0.0), parent, child,
+                                                    physicsClientId=cid)
+            p.changeConstraint(self.constraint_id, maxForce=s.constraint_max_force_n, physicsClientId=cid)
+            gap = self.closure_error_m()  # every joint at 0: the cut joint's two points must coincide
+            if gap > 1e-6:
+                raise ParameterError(
+                    f"URDF {path} does not match the four-bar model: the cut joint's points are {gap * 1e3:.3f} mm "
+                    f"apart at full extension (regenerate it with `brhl urdf --out {path}`)")
+        except BaseException:
+            p.disconnect(physicsClientId=cid)
+            raise
+        self._closed = False
+        self._step_ns = int(round(s.physics_dt_s * 1e9))
+        self.time_ns = 0
+        self._hip_torque = 0.0
+        self._ankle_torque = 0.0
+        self._p_flexor = 0.0
+        self._p_extensor = 0.0
+        self._drive_held = False
+        self._ankle_target = (0.0, 0.0)
+        self._drive_range = g.limits_rad["fourbar_drive"]
+        self.state = LegState()
+        self._configure_motors()
+        self.reset()
+
+    # ------------------------------------------------------------------ set-up helpers
+    def _in_com_frame(self, link: int, point: tuple) -> tuple:
+        p = self._p
+        info = p.getDynamicsInfo(self.body, link, physicsClientId=self._cid)
+        inv_pos, inv_orn = p.invertTransform(info[3], info[4])
+        return p.multiplyTransforms(inv_pos, inv_orn, point, (0.0, 0.0, 0.0, 1.0))[0]
+
+    def _configure_motors(self) -> None:
+        """Which joints take a torque each step, and the ankle's servo."""
+        p, s = self._p, self.settings
+        idx = [self._idx[_HIP]]
+        if not self._drive_held:
+            idx.append(self._idx[_DRIVE])
+        if s.ankle_mode == "torque":
+            idx.append(self._idx[_ANKLE])
+            p.setJointMotorControl2(self.body, self._idx[_ANKLE], p.VELOCITY_CONTROL, force=0.0,
+                                    physicsClientId=self._cid)
+        else:
+            self._servo_ankle()
+        self._torque_idx = idx
+        self._forces = [0.0] * len(idx)
+
+    def _servo_ankle(self) -> None:
+        p, s = self._p, self.settings
+        angle, rate = self._ankle_target
+        p.setJointMotorControl2(self.body, self._idx[_ANKLE], p.POSITION_CONTROL, targetPosition=angle,
+                                targetVelocity=rate, force=s.ankle_servo_max_torque_nm,
+                                positionGain=s.ankle_servo_position_gain, velocityGain=s.ankle_servo_velocity_gain,
+                                physicsClientId=self._cid)
+
+    # ------------------------------------------------------------------ commands
+    def reset(self, hip_rad: float = 0.0, knee_rad: float = 0.0, ankle_rad: float = 0.0,
+              hip_rate_rad_s: float = 0.0, knee_rate_rad_s: float = 0.0, ankle_rate_rad_s: float = 0.0,
+              time_ns: int = 0) -> None:
+        """Place the leg at (hip, knee, ankle) with the four-bar assembled (closed-form solution).
+
+        Raises
+        ------
+        ParameterError
+            If the knee angle is outside the four-bar's range (the linkage cannot assemble).
+        """
+        p, cid, kp = self._p, self._cid, self._knee_params
+        for name, value in (("hip_rad", hip_rad), ("knee_rad", knee_rad), ("ankle_rad", ankle_rad),
+                            ("hip_rate_rad_s", hip_rate_rad_s), ("knee_rate_rad_s", knee_rate_rad_s),
+                            ("ankle_rate_rad_s", ankle_rate_rad_s)):
+            if not math.isfinite(value):
+                raise ParameterError(f"initial {name} ({value}) must be finite")
+        if not kp.knee_min_rad - 1e-9 <= knee_rad <= kp.knee_max_rad + 1e-9:
+            raise ParameterError(f"initial knee angle ({math.degrees(knee_rad):.3f} deg) must be in "
+                                 f"[{math.degrees(kp.knee_min_rad):.3f}, {math.degrees(kp.knee_max_rad):.3f}] deg")
+        drive = float(fb.drive_angle(float(knee_rad), kp))
+        sol = fb.solve(drive, kp)
+        ratio = fb.knee_angle_derivative(drive, kp)
+        drive_rate = knee_rate_rad_s / ratio
+        h = _FD_STEP_RAD
+        lo, hi = max(drive - h, 0.0), drive + h
+        post_rate = (fb.solve(hi, kp).fourbar_posterior - fb.solve(lo, kp).fourbar_posterior) / (hi - lo) * drive_rate
+        values = ((hip_rad, hip_rate_rad_s), (drive, drive_rate), (sol.fourbar_posterior, post_rate),
+                  (sol.fourbar_shank, knee_rate_rad_s - drive_rate), (ankle_rad, ankle_rate_rad_s))
+        for i, (q, qd) in zip(self._idx, values):
+            p.resetJointState(self.body, i, q, qd, physicsClientId=cid)
+        self.time_ns = int(time_ns)
+        self.read()
+
+    def set_hip_torque(self, torque_nm: float) -> None:
+        """Hip torque (N m, + flexion) applied from the next step on."""
+        self._hip_torque = torque_nm
+
+    def set_pressures(self, flexor_pa: float, extensor_pa: float) -> None:
+        """The muscles' gauge pressures (Pa) from the next step on."""
+        self._p_flexor = flexor_pa
+        self._p_extensor = extensor_pa
+
+    def set_ankle_torque(self, torque_nm: float) -> None:
+        """Ankle torque (N m, + dorsiflexion) in ``ankle_mode`` ``torque``."""
+        self._ankle_torque = torque_nm
+
+    def set_ankle_target(self, angle_rad: float, rate_rad_s: float = 0.0) -> None:
+        """Target of the ankle's servo in ``ankle_mode`` ``gait`` (``locked`` keeps neutral)."""
+        if self.settings.ankle_mode == "gait":
+            self._ankle_target = (angle_rad, rate_rad_s)
+            self._servo_ankle()
+
+    def hold_drive(self, angle_rad: float | None, max_torque_nm: float = 1000.0) -> None:
+        """Hold the drive shaft at ``angle_rad`` with a stiff servo instead of the muscles (None: muscles again).
+
+        For kinematic checks (knee held straight, a swept knee); the muscles' torque is not applied
+        while the shaft is held.
+        """
+        p = self._p
+        i = self._idx[_DRIVE]
+        if angle_rad is None:
+            p.setJointMotorControl2(self.body, i, p.VELOCITY_CONTROL, force=0.0, physicsClientId=self._cid)
+            self._drive_held = False
+        else:
+            p.setJointMotorControl2(self.body, i, p.POSITION_CONTROL, targetPosition=angle_rad, targetVelocity=0.0,
+                                    force=max_torque_nm, positionGain=0.2, velocityGain=1.0,
+                                    physicsClientId=self._cid)
+            self._drive_held = True
+        self._configure_motors()
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, n_steps: int = 1) -> LegState:
+        """Advance ``n_steps`` physics steps, applying the actuators at each; return the (shared) state."""
+        p, cid, body = self._p, self._cid, self.body
+        get_state, set_array, step_sim = p.getJointState, p.setJointMotorControlArray, p.stepSimulation
+        torque_mode = p.TORQUE_CONTROL
+        drive = self._idx[_DRIVE]
+        forces, torque_idx = self._forces, self._torque_idx
+        joint, joint_torque = self.joint, self._joint_torque
+        p1, p2, damping = self._p_flexor, self._p_extensor, self.settings.drive_damping_nm_s
+        forces[0] = self._hip_torque
+        pam = not self._drive_held
+        if self.settings.ankle_mode == "torque":
+            forces[-1] = self._ankle_torque
+        for _ in range(n_steps):
+            if pam:
+                theta, rate = get_state(body, drive, physicsClientId=cid)[:2]
+                torque = joint_torque(p1, p2, theta, rate, joint) - damping * rate
+                forces[1] = torque
+            set_array(body, torque_idx, torque_mode, forces=forces, physicsClientId=cid)
+            step_sim(physicsClientId=cid)
+        self.time_ns += n_steps * self._step_ns
+        return self.read()
+
+    def read(self) -> LegState:
+        """Fill :attr:`state` from the engine (joint states, muscles, loop closure) and return it."""
+        p, cid, st, kp = self._p, self._cid, self.state, self._knee_params
+        js = p.getJointStates(self.body, self._idx, physicsClientId=cid)
+        pos, vel, eff = st.position_rad, st.velocity_rad_s, st.effort_nm
+        for k in range(5):
+            pos[k] = js[k][0]
+            vel[k] = js[k][1]
+        theta, rate = pos[_DRIVE], vel[_DRIVE]
+        st.time_ns = self.time_ns
+        st.knee_rad = pos[_DRIVE] + pos[_SHANK]
+        st.knee_rate_rad_s = vel[_DRIVE] + vel[_SHANK]
+        joint = self.joint
+        p1, p2 = self._p_flexor, self._p_extensor
+        e1, e2 = antagonistic.contractions(theta, joint)
+        f1, f2 = antagonistic.muscle_forces(p1, p2, theta, rate, joint)
+        if self._drive_held:
+            drive_torque = js[_DRIVE][3]
+        else:
+            drive_torque = joint.radius_m * (f1 - f2) - self.settings.drive_damping_nm_s * rate
+        st.pressure_pa[0], st.pressure_pa[1] = p1, p2
+        st.contraction[0], st.contraction[1] = e1, e2
+        st.force_n[0], st.force_n[1] = f1, f2
+        st.drive_torque_nm = drive_torque
+        lo, hi = self._drive_range
+        ratio = fb.knee_angle_derivative(min(max(theta, lo), hi), kp)  # the model's range (a stop yields a little)
+        st.knee_torque_nm = drive_torque / ratio if ratio != 0.0 else 0.0
+        eff[_HIP] = self._hip_torque
+        eff[_DRIVE] = drive_torque
+        eff[_POST] = 0.0
+        eff[_SHANK] = 0.0
+        eff[_ANKLE] = self._ankle_torque if self.settings.ankle_mode == "torque" else js[_ANKLE][3]
+        st.closure_error_m = self.closure_error_m()
+        return st
+
+    def closure_error_m(self) -> float:
+        """Distance (m) between the cut joint's two points: the posterior bar's tip and the shank's pivot D."""
+        p, cid = self._p, self._cid
+        a, b = p.getLinkStates(self.body, (self._post_link, self._shank_link), computeForwardKinematics=1,
+                               physicsClientId=cid)
+        pa, pb = _rotate(a[5], self._post_point), _rotate(b[5], self._shank_point)
+        dx = a[4][0] + pa[0] - b[4][0] - pb[0]
+        dy = a[4][1] + pa[1] - b[4][1] - pb[1]
+        dz = a[4][2] + pa[2] - b[4][2] - pb[2]
+        return math.sqrt(dx * dx + dy * dy + dz * dz)
+
+    def mechanical_energy_j(self) -> float:
+        """Kinetic plus gravitational energy (J) of the moving links, from the engine's link states.
+
+        ``E = sum_i (m_i v_i^2 / 2 + w_i . I_i w_i / 2 + m_i g z_i)`` with ``v_i``, ``w_i`` the
+        centre-of-mass velocity and angular velocity and ``I_i`` the principal inertia in the
+        link's inertial frame.
+        """
+        p, cid, body = self._p, self._cid, self.body
+        g = self.settings.gravity_m_s2
+        energy = 0.0
+        for link in range(p.getNumJoints(body, physicsClientId=cid)):
+            info = p.getDynamicsInfo(body, link, physicsClientId=cid)
+            mass, inertia = info[0], info[2]
+            ls = p.getLinkState(body, link, computeLinkVelocity=1, computeForwardKinematics=1, physicsClientId=cid)
+            com, orn, v, w = ls[0], ls[1], ls[6], ls[7]
+            # angular velocity in the principal frame: rotate by the inverse orientation
+            wl = _rotate((-orn[0], -orn[1], -orn[2], orn[3]), w)
+            energy += 0.5 * mass * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
+            energy += 0.5 * (inertia[0] * wl[0] ** 2 + inertia[1] * wl[1] ** 2 + inertia[2] * wl[2] ** 2)
+            energy += mass * g * com[2]
+        return energy
+
+    def close(self) -> None:
+        """Disconnect the physics client (idempotent)."""
+        if not self._closed:
+            self._closed = True
+            try:
+                self._p.disconnect(physicsClientId=self._cid)
+            except Exception:  # already gone (GUI window closed)
+                pass
+
+    def __enter__(self) -> "LegSim":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,172 @@
+"""`brhl run` end to end, as a user runs it: real executables, results directory, exit codes."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+BRHL = str(Path(sys.executable).parent / "brhl")
+
+
+def _processes_mentioning(text: str) -> list[int]:
+    """PIDs of live processes whose command line contains ``text`` (zombies excluded)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            status = (entry / "status").read_text()
+        except OSError:
+            continue
+        if text in cmdline and "State:\tZ" not in status and int(entry.name) != os.getpid():
+            pids.append(int(entry.name))
+    return pids
+
+
+def _wait_gone(text: str, timeout_s: float = 5.0) -> list[int]:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        left = _processes_mentioning(text)
+        if not left:
+            return []
+        time.sleep(0.1)
+    return _processes_mentioning(text)
+
+
+def _brhl(*args: str, timeout: float = 180) -> subprocess.CompletedProcess:
+    return subprocess.run([BRHL, *args], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory) -> tuple[subprocess.CompletedProcess, Path]:
+    """One short default experiment (2 gait cycles, ideal valves) shared by the checks below."""
+    out = tmp_path_factory.mktemp("run") / "results"
+    proc = _brhl("run", "--cycles", "2", "--valves", "ideal", "--out", str(out))
+    return proc, out
+
+
+def test_run_exits_zero_and_prints_where_the_results_are(finished_run):
+    """A normal run exits 0 and names the results directory and the headline numbers."""
+    proc, out = finished_run
+    assert proc.returncode == 0, proc.stderr
+    assert f"results: {out}" in proc.stdout
+    assert "knee tracking error: RMS" in proc.stdout
+
+
+def test_results_directory_holds_bag_summary_plots_and_config(finished_run):
+    """The results directory has the bag, summary.json, the PNG plots and the configuration as run."""
+    _, out = finished_run
+    assert (out / "bag" / "metadata.yaml").is_file()
+    assert list((out / "bag").glob("*.mcap"))
+    for name in ("tracking.png", "pressures.png", "knee_torque.png", "icr_path.png"):
+        assert (out / "plots" / name).stat().st_size > 10_000
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["plant"]["ros__parameters"]["mode"] == "lockstep"
+
+
+def test_summary_reports_tracking_loop_and_versions(finished_run):
+    """summary.json has per-joint tracking, muscle ranges, closure error, cycle statistics and versions."""
+    _, out = finished_run
+    s = json.loads((out / "summary.json").read_text())
+    assert s["tracking"]["cycles_evaluated"] == 1
+    for joint in ("hip", "knee"):
+        assert 0.0 <= s["tracking"][joint]["rms_deg"] <= s["tracking"][joint]["max_deg"] < 10.0
+    cycle_s = 120.0 / 105.0
+    assert s["loop"]["cycles"] == math.ceil(2 * cycle_s / 0.005)
+    assert s["loop"]["repeated_stamps"] == 0 and s["loop"]["skipped_cycles"] == 0
+    assert s["loop"]["real_time_factor"] > 0
+    assert 0 <= s["muscles"]["flexor"]["pressure_kpa"]["min"] <= s["muscles"]["flexor"]["pressure_kpa"]["max"] <= 620
+    assert s["fourbar_closure_error_max_m"] < 1e-4
+    assert s["versions"]["pybullet"] and s["versions"]["rclpy"] and s["versions"]["brhl_ros"]
+    assert s["configuration"]["gait_reference"]["cadence_steps_per_min"] == 105.0
+
+
+def test_report_recomputes_the_summary_from_the_bag_alone(finished_run, tmp_path):
+    """`brhl report` on a copy of the bag without config gives the same tracking numbers."""
+    import shutil
+
+    _, out = finished_run
+    bag_only = tmp_path / "bag"
+    shutil.copytree(out / "bag", bag_only)
+    proc = _brhl("report", str(bag_only))
+    assert proc.returncode == 0, proc.stderr
+    again = json.loads((bag_only / "summary.json").read_text())
+    first = json.loads((out / "summary.json").read_text())
+    for joint in ("hip", "knee"):
+        assert again["tracking"][joint]["rms_deg"] == pytest.approx(first["tracking"][joint]["rms_deg"], rel=1e-2)
+
+
+def test_no_process_is_left_after_a_normal_run(finished_run):
+    """After brhl run returns, none of its node processes is alive."""
+    _, out = finished_run
+    assert _wait_gone(str(out), 2.0) == []
+
+
+def test_bad_configuration_refused_before_anything_starts(tmp_path):
+    """An unknown key in the configuration: exit 2, one line naming the file and key, no results."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("plant:\n  ros__parameters:\n    physics_dtt_s: 0.001\n")
+    out = tmp_path / "results"
+    proc = _brhl("run", "--config", str(bad), "--out", str(out))
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and str(bad) in lines[0] and "physics_dtt_s" in lines[0]
+    assert "Traceback" not in proc.stderr and not out.exists()
+
+
+def test_killed_node_stops_the_run_naming_it(tmp_path):
+    """Killing pid_controller mid-run: brhl exits non-zero naming it, the bag is closed, nothing is left."""
+    out = tmp_path / "results"
+    proc = subprocess.Popen([BRHL, "run", "--cycles", "50", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        victim = []
+        while time.monotonic() < deadline and not victim:
+            if (out / "bag").is_dir() and any((out / "bag").glob("*.mcap")):
+                victim = [p for p in _processes_mentioning(str(out)) if "pid_controller" in Path(f"/proc/{p}/cmdline").read_text(errors="replace")]
+            time.sleep(0.2)
+        assert victim, "pid_controller never started"
+        time.sleep(1.0)
+        os.kill(victim[0], signal.SIGKILL)
+        t_kill = time.monotonic()
+        _, stderr = proc.communicate(timeout=30)
+        stopped_after_s = time.monotonic() - t_kill
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode != 0
+    assert "pid_controller" in stderr and "SIGKILL" in stderr and "Traceback" not in stderr
+    assert stopped_after_s < 10.0  # generous for a loaded CI machine; the supervisor itself reacts within 0.1 s
+    assert (out / "bag" / "metadata.yaml").is_file()
+    assert _wait_gone(str(out), 5.0) == []
+
+
+def test_ctrl_c_stops_cleanly_and_keeps_the_bag(tmp_path):
+    """SIGINT to brhl run: exit 130, the bag is complete and summarised, no process is left."""
+    out = tmp_path / "results"
+    proc = subprocess.Popen([BRHL, "run", "--cycles", "50", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not (out / "bag").is_dir():
+            time.sleep(0.2)
+        time.sleep(4.0)
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert (out / "bag" / "metadata.yaml").is_file() and (out / "summary.json").is_file()
+    assert _wait_gone(str(out), 5.0) == []

@@ -1,0 +1,59 @@
+"""Experiment configuration files: parsed, validated and refused before anything starts."""
+import pytest
+import yaml
+
+from brhl_ros.config import load_experiment, parse_experiment, to_yaml
+from brhl_ros.errors import ConfigError
+from brhl_ros.resources import share_file
+
+
+def test_default_configuration_is_valid_for_every_node():
+    """config/brhl.yaml loads and names every node of the loop."""
+    config = load_experiment(share_file("config", "brhl.yaml"))
+    assert set(config) == {"plant", "gait_reference", "pid_controller", "pam_driver", "recorder"}
+
+
+def test_round_trip_through_a_ros_parameter_file():
+    """to_yaml writes a ROS 2 parameter file that parses back to the same values."""
+    config = load_experiment(share_file("config", "brhl.yaml"))
+    again = parse_experiment(to_yaml(config), "round trip")
+    assert again == config
+    doc = yaml.safe_load(to_yaml(config))
+    assert "ros__parameters" in doc["pid_controller"]
+    assert isinstance(doc["pid_controller"]["ros__parameters"]["knee"], dict)
+
+
+@pytest.mark.parametrize(
+    "text, expected",
+    [
+        ("plant: [1, 2", "malformed YAML at line"),
+        ("- a\n- b\n", "must be a mapping"),
+        ("planet:\n  ros__parameters: {}\n", "unknown node 'planet'"),
+        ("plant:\n  params: {}\n", "exactly one key 'ros__parameters'"),
+        ("plant:\n  ros__parameters:\n    physics_dtt_s: 0.001\n", "unknown key 'physics_dtt_s'"),
+        ("plant:\n  ros__parameters:\n    physics_dt_s: -1.0\n", "plant.physics_dt_s (-1.0) must be >="),
+        ("plant:\n  ros__parameters:\n    mode: fast\n", "plant.mode ('fast') must be one of"),
+        ("plant:\n  ros__parameters:\n    gui: 3\n", "plant.gui (3) must be true or false"),
+        ("gait_reference:\n  ros__parameters:\n    cadence_steps_per_min: 200.0\n", "cadence_steps_per_min (200.0) must be <="),
+        ("pid_controller:\n  ros__parameters:\n    knee:\n      kp: fast\n", "knee.kp ('fast') must be a number"),
+    ],
+)
+def test_bad_configuration_is_refused_naming_file_key_and_value(text, expected):
+    """A malformed file, unknown node or key, wrong type or out-of-range value is a one-line ConfigError."""
+    with pytest.raises(ConfigError) as info:
+        parse_experiment(text, "exp.yaml")
+    message = str(info.value)
+    assert message.startswith("exp.yaml") and expected in message and "\n" not in message
+
+
+def test_cross_field_rule_is_checked():
+    """A rule between two keys (u_min < u_max) is enforced in the file too."""
+    text = "pid_controller:\n  ros__parameters:\n    knee.u_min_nm: 10.0\n    knee.u_max_nm: -10.0\n"
+    with pytest.raises(ConfigError, match="u_min"):
+        parse_experiment(text, "exp.yaml")
+
+
+def test_missing_file_is_named(tmp_path):
+    """A configuration path that does not exist is refused naming it."""
+    with pytest.raises(ConfigError, match="no such configuration file"):
+        load_experiment(tmp_path / "nope.yaml")

@@ -1,0 +1,205 @@
+"""pid_controller node: lockstep answers (once per stamp, in order, waiting for the reference),
+message rejection, run-time gain changes validated and bumpless."""
+
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+
+from brhl_ros import topics
+from brhl_ros.nodes.pid_controller import PidControllerNode, ReferenceBuffer
+
+from control_loop_helpers import joint_state, set_param, spin_until, wait_matched
+
+P = 5_000_000
+NAMES = topics.JOINT_STATE_NAMES
+
+
+def _state(stamp_ns, hip=0.0, knee=0.0):
+    return joint_state(stamp_ns, NAMES, [hip, knee, 0, 0, 0, 0], [0.0] * 6)
+
+
+def _ref(stamp_ns, hip=0.1, knee=0.2):
+    return joint_state(stamp_ns, topics.REFERENCE_JOINTS, [hip, knee, 0.0], [0.0, 0.0, 0.0])
+
+
+@pytest.fixture
+def rig(rclpy_context):
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+
+    node = PidControllerNode(context=rclpy_context)
+    probe = Node("pid_probe", context=rclpy_context)
+    cmds, errs = [], []
+    probe.create_subscription(JointState, topics.JOINT_COMMANDS, cmds.append, topics.loop_qos())
+    probe.create_subscription(JointState, topics.TRACKING_ERROR, errs.append, topics.loop_qos())
+    state_pub = probe.create_publisher(JointState, topics.JOINT_STATES, topics.loop_qos())
+    ref_pub = probe.create_publisher(JointState, topics.GAIT_REFERENCE, topics.loop_qos())
+    ex = SingleThreadedExecutor(context=rclpy_context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    assert wait_matched(ex, [state_pub, ref_pub])
+    assert spin_until(ex, lambda: probe.count_publishers(topics.JOINT_COMMANDS) > 0
+                      and node.count_subscribers(topics.TRACKING_ERROR) > 0)
+    yield node, state_pub, ref_pub, cmds, errs, ex
+    ex.shutdown()
+    node.destroy_node()
+    probe.destroy_node()
+
+
+def _stamps(msgs):
+    return [topics.stamp_to_ns(m.header.stamp) for m in msgs]
+
+
+def test_pid_controller_answers_each_stamp_once_in_order(rig):
+    """Every /joint_states stamp gets exactly one command and one tracking error, in order."""
+    node, sp, rp, cmds, errs, ex = rig
+    for k in range(6):
+        rp.publish(_ref(k * P))
+    for k in range(5):
+        sp.publish(_state(k * P))
+    assert spin_until(ex, lambda: len(cmds) >= 5 and len(errs) >= 5)
+    spin_until(ex, lambda: False, timeout_s=0.3)
+    assert _stamps(cmds) == [k * P for k in range(5)]
+    assert _stamps(errs) == [k * P for k in range(5)]
+    assert list(cmds[0].name) == ["hip", "knee"]
+
+
+def test_pid_controller_resent_state_gets_same_answer(rig):
+    """A state re-sent with the stamp just answered gets the identical command again, not a new PID step."""
+    node, sp, rp, cmds, errs, ex = rig
+    for k in range(3):
+        rp.publish(_ref(k * P))
+    sp.publish(_state(0, hip=0.05))
+    assert spin_until(ex, lambda: len(cmds) >= 1)
+    integral = node.pids["hip"].integral
+    sp.publish(_state(0, hip=0.05))
+    assert spin_until(ex, lambda: len(cmds) >= 2 and len(errs) >= 2)
+    assert _stamps(cmds) == [0, 0]
+    assert list(cmds[1].effort) == list(cmds[0].effort)
+    assert node.pids["hip"].integral == integral
+    assert node.answered == 1
+
+
+def test_pid_controller_waits_for_late_reference(rig):
+    """A state that arrives before its reference is answered when the reference comes, not dropped."""
+    node, sp, rp, cmds, errs, ex = rig
+    sp.publish(_state(0))
+    sp.publish(_state(P))
+    spin_until(ex, lambda: False, timeout_s=0.3)
+    assert cmds == []
+    rp.publish(_ref(0))
+    rp.publish(_ref(P))
+    assert spin_until(ex, lambda: len(cmds) >= 2)
+    assert _stamps(cmds) == [0, P]
+
+
+def test_pid_controller_first_command_values(rig):
+    """First cycle: torque = Kp e + Ki dt e (derivative starts at 0), position = reference, error = ref - actual."""
+    node, sp, rp, cmds, errs, ex = rig
+    rp.publish(_ref(0, hip=0.01, knee=0.02))
+    sp.publish(_state(0))
+    assert spin_until(ex, lambda: cmds and errs)
+    v = node.params.values
+    for i, (joint, e) in enumerate((("hip", 0.01), ("knee", 0.02))):
+        kp, ti = v[f"{joint}.kp"], v[f"{joint}.ti_s"]
+        assert cmds[0].effort[i] == pytest.approx(kp * e + kp / ti * 0.005 * e)
+        assert cmds[0].position[i] == pytest.approx(e)
+        assert errs[0].position[i] == pytest.approx(e)
+
+
+def test_pid_controller_interpolates_reference(rig):
+    """A state between two reference samples uses the linear interpolation of them."""
+    node, sp, rp, cmds, errs, ex = rig
+    rp.publish(_ref(0, hip=0.0, knee=0.0))
+    rp.publish(_ref(2 * P, hip=0.02, knee=0.04))
+    sp.publish(_state(P))
+    assert spin_until(ex, lambda: cmds)
+    assert list(cmds[0].position) == pytest.approx([0.01, 0.02])
+
+
+@pytest.mark.parametrize("bad", [
+    _state(0, hip=float("nan")),
+    joint_state(0, ["hip", "elbow"], [0.0, 0.0], [0.0, 0.0]),
+    joint_state(0, NAMES, [0.0] * 5, [0.0] * 6),
+])
+def test_pid_controller_rejects_malformed_state_and_keeps_running(rig, bad):
+    """NaN, wrong joint names or wrong lengths are rejected; the next good cycle is answered."""
+    node, sp, rp, cmds, errs, ex = rig
+    rp.publish(_ref(0))
+    rp.publish(_ref(P))
+    sp.publish(bad)
+    assert spin_until(ex, lambda: node.rejected >= 1)
+    sp.publish(_state(P))
+    assert spin_until(ex, lambda: cmds)
+    assert _stamps(cmds) == [P]
+
+
+def test_pid_controller_rejects_malformed_reference(rig):
+    """A reference with NaN is rejected and does not enter the buffer."""
+    node, sp, rp, cmds, errs, ex = rig
+    rp.publish(joint_state(0, topics.REFERENCE_JOINTS, [float("nan"), 0, 0], [0, 0, 0]))
+    assert spin_until(ex, lambda: node.rejected >= 1)
+    assert node._refs.latest_ns is None
+
+
+@pytest.mark.parametrize("name, value, word", [
+    ("knee.u_min_nm", 500.0, "u_min (500.0) must be < u_max (50.0)"),
+    ("hip.kp", -5.0, "value: -5.0"),  # rclpy's descriptor range check words it
+    ("knee.td_s", "fast", "STRING"),
+    ("antiwindup", "maybe", "antiwindup ('maybe') must be one of"),
+])
+def test_pid_controller_rejects_bad_gains(rig, name, value, word):
+    """Invalid gains are refused with the reason quoting the value; the controller keeps its gains."""
+    node = rig[0]
+    before = node.pids["knee"].gains, node.pids["hip"].gains
+    res = set_param(node, name, value)
+    assert not res.successful
+    assert word in res.reason
+    assert (node.pids["knee"].gains, node.pids["hip"].gains) == before
+
+
+def test_pid_controller_gain_change_is_bumpless(rig):
+    """After knee.kp changes, the next command (same error) continues from the last one."""
+    node, sp, rp, cmds, errs, ex = rig
+    for k in range(3):
+        rp.publish(_ref(k * P, hip=0.0, knee=0.02))
+    sp.publish(_state(0))
+    assert spin_until(ex, lambda: len(cmds) >= 1)
+    assert set_param(node, "knee.kp", 80.0).successful
+    assert node.pids["knee"].gains.kp == 80.0
+    sp.publish(_state(P))
+    assert spin_until(ex, lambda: len(cmds) >= 2)
+    ki_new = 80.0 / node.params.values["knee.ti_s"]
+    # bumpless: the output moves only by the new integral increment
+    assert cmds[1].effort[1] == pytest.approx(cmds[0].effort[1] + ki_new * 0.005 * 0.02)
+
+
+def test_reference_buffer_acceleration_and_pruning():
+    """The buffer gives central-difference accelerations and forgets samples older than needed."""
+    buf = ReferenceBuffer()
+    for k in range(5):
+        buf.add(k * P, [0.0, 0.0, 0.0], [0.1 * k * k, 0.0, 0.0])
+    pos, vel, acc = buf.lookup(2 * P)
+    assert vel[0] == pytest.approx(0.4)
+    assert acc[0] == pytest.approx((0.9 - 0.1) / (2 * P * 1e-9))
+    assert buf.lookup(5 * P) is None
+    buf.add(0, [1.0, 0, 0], [0, 0, 0])  # time went back: a new sequence
+    assert buf.latest_ns == 0
+
+
+def test_pid_controller_feedforward_adds_inverse_dynamics(rig):
+    """With feedforward on and zero error, the torque demand is the leg's inverse dynamics at the reference,
+    the knee's taken ff_advance_s ahead."""
+    from brhl_ros.models.feedforward import chain_from_leg, leg_torques
+
+    node, sp, rp, cmds, errs, ex = rig
+    assert set_param(node, "feedforward", True).successful
+    assert set_param(node, "knee.ff_advance_s", 0.01).successful
+    poses = {k: (0.1 * k, 0.05 * k) for k in range(6)}
+    for k, (h, kn) in poses.items():
+        rp.publish(_ref(k * P, hip=h, knee=kn))
+    sp.publish(_state(P, hip=poses[1][0], knee=poses[1][1]))
+    assert spin_until(ex, lambda: cmds)
+    chain = chain_from_leg()
+    hip_ff = leg_torques((poses[1][0], poses[1][1], 0.0), (0, 0, 0), (0, 0, 0), chain)[0]
+    knee_ff = leg_torques((poses[3][0], poses[3][1], 0.0), (0, 0, 0), (0, 0, 0), chain)[1]
+    assert list(cmds[0].effort) == pytest.approx([hip_ff, knee_ff])

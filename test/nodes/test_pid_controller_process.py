@@ -1,0 +1,60 @@
+"""The real executables (plant, gait_reference, pid_controller, pam_driver), each its own process, in lockstep:
+the loop tracks Winter's gait to the targets and every cycle is answered once."""
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+
+from brhl_ros.models.gait import cycle_time_s
+
+from control_loop_helpers import LoopProbe, answered_once, spin_until, start_loop, start_when_matched, stop_loop
+
+CYCLES = 3
+CYCLE_S = cycle_time_s(105.0)
+
+
+@pytest.fixture(scope="module")
+def loop_run():
+    import rclpy
+    from rclpy.context import Context
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    probe = LoopProbe(context=ctx, name="process_probe")
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(probe.node)
+    procs = start_loop({
+        "plant": {"duration_s": CYCLES * CYCLE_S, "autostart": False},
+        "pid_controller": {"feedforward": True},
+        "pam_driver": {"valves": "ideal"},
+    })
+    try:
+        assert start_when_matched(probe, ex, timeout_s=60.0), "the loop's graph did not match"
+        spin_until(ex, lambda: procs[-1].poll() is not None, timeout_s=120.0)
+        spin_until(ex, lambda: False, timeout_s=0.5)
+    finally:
+        outputs = stop_loop(procs)
+        ex.shutdown()
+        probe.node.destroy_node()
+        rclpy.shutdown(context=ctx)
+    yield probe, procs, outputs
+
+
+def test_process_loop_completes(loop_run):
+    """The plant runs its whole duration and exits 0."""
+    probe, procs, outputs = loop_run
+    assert procs[-1].returncode == 0, outputs[-1][-2000:]
+
+
+def test_process_loop_lockstep(loop_run):
+    """Every /joint_states stamp is answered by exactly one /joint_commands, in order."""
+    probe = loop_run[0]
+    states, commands = probe.state_stamps, probe.command_stamps
+    assert len(states) >= CYCLES * CYCLE_S / 0.005
+    assert answered_once(states, commands)
+
+
+def test_process_loop_tracking_targets(loop_run):
+    """Ideal valves with feedforward: RMS <= 0.5 deg hip, <= 1.0 deg knee, max <= 2 deg, after the first cycle."""
+    m = loop_run[0].tracking(CYCLE_S)
+    assert m["samples"] > 400
+    assert m["hip_rms_deg"] <= 0.5 and m["knee_rms_deg"] <= 1.0
+    assert m["hip_max_deg"] <= 2.0 and m["knee_max_deg"] <= 2.0

@@ -1,0 +1,127 @@
+"""The generated URDF: urdfdom accepts it, the committed file is current, joints/limits/masses follow the models."""
+import math
+import shutil
+import subprocess
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from brhl_ros.errors import ParameterError
+from brhl_ros.models import fourbar
+from brhl_ros.models.antagonistic import DEFAULT_KNEE_JOINT
+from brhl_ros.models.leg import REFERENCE_LEG
+from brhl_ros.resources import share_file
+from brhl_ros.sim import urdf_gen
+
+COMMITTED = share_file("urdf", "brhl_leg.urdf")
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return ET.fromstring(urdf_gen.generate_urdf())
+
+
+def _joint(robot, name):
+    return next(j for j in robot.iter("joint") if j.get("name") == name)
+
+
+def _link(robot, name):
+    return next(l for l in robot.iter("link") if l.get("name") == name)
+
+
+def test_check_urdf_accepts_the_committed_file():
+    """urdfdom's check_urdf parses urdf/brhl_leg.urdf without error."""
+    exe = shutil.which("check_urdf")
+    if exe is None:
+        pytest.skip("check_urdf (liburdfdom-tools) is not installed")
+    res = subprocess.run([exe, str(COMMITTED)], capture_output=True, text=True, timeout=30)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "Successfully Parsed XML" in res.stdout
+
+
+def test_committed_urdf_equals_the_generated_one():
+    """urdf/brhl_leg.urdf is what `brhl urdf` generates from the current models."""
+    assert COMMITTED.read_text() == urdf_gen.generate_urdf()
+
+
+@pytest.mark.parametrize("name, kind, parent, child, axis", [
+    ("hip", "revolute", "base", "thigh", "0 -1 0"),
+    ("fourbar_drive", "revolute", "thigh", "anterior_bar", "0 1 0"),
+    ("fourbar_shank", "revolute", "anterior_bar", "shank", "0 1 0"),
+    ("fourbar_posterior", "revolute", "thigh", "posterior_bar", "0 1 0"),
+    ("ankle", "revolute", "shank", "foot", "0 -1 0"),
+    ("sprocket_mount", "fixed", "anterior_bar", "sprocket", None),
+])
+def test_joint_tree_and_axes(robot, name, kind, parent, child, axis):
+    """Each joint has the documented type, parent, child and axis (+ flexion / dorsiflexion senses)."""
+    j = _joint(robot, name)
+    assert j.get("type") == kind
+    assert j.find("parent").get("link") == parent
+    assert j.find("child").get("link") == child
+    if axis is not None:
+        assert j.find("axis").get("xyz") == axis
+
+
+@pytest.mark.parametrize("name, lo, hi", [
+    ("hip", REFERENCE_LEG.hip_range.min_rad, REFERENCE_LEG.hip_range.max_rad),
+    ("ankle", REFERENCE_LEG.ankle_range.min_rad, REFERENCE_LEG.ankle_range.max_rad),
+    ("fourbar_drive", *fourbar.drive_angle_range()),
+])
+def test_joint_limits_follow_the_leg(robot, name, lo, hi):
+    """Hip and ankle limits are the leg's ranges; the drive's is the four-bar's drive range over the knee range."""
+    lim = _joint(robot, name).find("limit")
+    np.testing.assert_allclose([float(lim.get("lower")), float(lim.get("upper"))], [lo, hi], atol=1e-8)
+
+
+@pytest.mark.parametrize("link, segment", [("thigh", REFERENCE_LEG.thigh), ("shank", REFERENCE_LEG.shank),
+                                           ("foot", REFERENCE_LEG.foot)])
+def test_segment_mass_and_sagittal_inertia(robot, link, segment):
+    """Thigh, shank and foot carry the leg model's mass and sagittal moment of inertia."""
+    inertial = _link(robot, link).find("inertial")
+    assert float(inertial.find("mass").get("value")) == pytest.approx(segment.mass_kg, rel=1e-8)
+    assert float(inertial.find("inertia").get("iyy")) == pytest.approx(segment.inertia_about_com_kgm2, rel=1e-8)
+
+
+def test_bar_and_sprocket_masses_are_small_and_documented(robot):
+    """Bars: aluminium flat bar plus two pivot ends; sprocket: steel disc of the joint's radius (2.70 g/cm3, 7.85 g/cm3)."""
+    k = fourbar.DEFAULT_KNEE
+    for link, length in (("anterior_bar", k.l3_m), ("posterior_bar", k.l4_m)):
+        m = float(_link(robot, link).find("inertial/mass").get("value"))
+        assert m == pytest.approx(2700 * 0.020 * 0.008 * length + 2 * 0.020, rel=1e-8)
+        assert m < 0.1
+    r = DEFAULT_KNEE_JOINT.radius_m
+    m = float(_link(robot, "sprocket").find("inertial/mass").get("value"))
+    assert m == pytest.approx(7850 * math.pi * r * r * 0.006, rel=1e-8)
+
+
+def test_cut_joint_points_coincide_at_full_extension():
+    """The posterior bar's tip and the shank's posterior pivot are the same thigh-frame point at zero angles."""
+    g = urdf_gen.leg_geometry()
+    tip = np.add(g.posterior_origin_m, (g.closure_on_posterior_bar_m[0], g.closure_on_posterior_bar_m[2]))
+    shank_origin = np.add(g.drive_origin_m, g.shank_origin_m)
+    on_shank = np.add(shank_origin, (g.closure_on_shank_m[0], g.closure_on_shank_m[2]))
+    np.testing.assert_allclose(tip, on_shank, atol=1e-12)
+    piv = fourbar.pivots()
+    d_thigh = (piv["shank_posterior"][0], piv["shank_posterior"][1] - REFERENCE_LEG.thigh.length_m)
+    np.testing.assert_allclose(tip, d_thigh, atol=1e-12)
+
+
+def test_ankle_is_at_shank_length_below_knee_centre():
+    """The ankle joint sits shank_length below the knee centre, straight under it at full extension."""
+    g = urdf_gen.leg_geometry()
+    ankle_thigh = np.add(np.add(g.drive_origin_m, g.shank_origin_m), g.ankle_origin_m)
+    np.testing.assert_allclose(ankle_thigh, (0.0, -REFERENCE_LEG.thigh.length_m - REFERENCE_LEG.shank.length_m),
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize("radius", [0.0, -0.01, float("nan")])
+def test_bad_sprocket_radius_is_refused(radius):
+    """A sprocket radius that is not > 0 raises ParameterError quoting it."""
+    with pytest.raises(ParameterError, match="sprocket_radius_m"):
+        urdf_gen.leg_geometry(sprocket_radius_m=radius)
+
+
+def test_generation_is_deterministic():
+    """Two generations give the same bytes."""
+    assert urdf_gen.generate_urdf() == urdf_gen.generate_urdf()
