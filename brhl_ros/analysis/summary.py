@@ -176,7 +176,8 @@ def bag_dir_of(path: Path) -> Path:
 
 
 def write_results(out_dir: Path, config: Mapping[str, Any] | None = None, config_source: str | None = None,
-                  wall_time_s: float | None = None, plots: bool = True) -> dict[str, Any]:
+                  wall_time_s: float | None = None, plots: bool = True,
+                  extra_loop: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Compute summary.json (and plots/) for a run directory or bag; return the summary."""
     out_dir = Path(out_dir)
     bag = bag_dir_of(out_dir)
@@ -184,12 +185,13 @@ def write_results(out_dir: Path, config: Mapping[str, Any] | None = None, config
     if config is None:
         config = read_run_config(out_dir)
     summary = compute_summary(run, config, wall_time_s, config_source)
+    summary["loop"].update(extra_loop or {})
     if wall_time_s is None:
         previous = out_dir / "summary.json"
         if previous.is_file():  # keep the wall-clock figures a bag cannot know
             try:
                 old = json.loads(previous.read_text()).get("loop", {})
-                for key in ("wall_time_s", "real_time_factor", "cycle_time_ms", "late_commands"):
+                for key in ("wall_time_s", "real_time_factor", "cycle_time_ms", "late_commands", "cpu_s_per_node"):
                     if key in old:
                         summary["loop"][key] = old[key]
             except (ValueError, AttributeError):

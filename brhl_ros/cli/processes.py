@@ -69,6 +69,14 @@ class Child:
     def poll(self) -> int | None:
         return self.popen.poll()
 
+    def cpu_time_s(self) -> float | None:
+        """User + system CPU time the process has used so far (Linux /proc), None once it is gone."""
+        try:
+            fields = Path(f"/proc/{self.popen.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            return None
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
     def last_error_line(self) -> str:
         """The last line of the child's output that says 'error', else its last line."""
         try:

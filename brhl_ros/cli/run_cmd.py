@@ -238,6 +238,8 @@ def run_experiment(options: RunOptions) -> RunResult:
     watcher = None
     failure: str | None = None
     interrupted: str | None = None
+    cpu_at_start: dict[str, float | None] = {}
+    cpu_now: dict[str, float | None] = {}
     t_start = time.monotonic()
     t_first = None
     try:
@@ -270,6 +272,9 @@ def run_experiment(options: RunOptions) -> RunResult:
         settle = time.monotonic() + 0.3  # let the endpoints that see each other finish matching
         while time.monotonic() < settle:
             executor.spin_once(timeout_sec=0.05)
+        cpu_at_start = {name: child.cpu_time_s() for name, child in group.children.items()}
+        cpu_now = dict(cpu_at_start)
+        next_cpu_read = 0.0
         watcher.start()
         t_first = time.monotonic()
         last_clock, last_advance = -1, time.monotonic()
@@ -285,6 +290,10 @@ def run_experiment(options: RunOptions) -> RunResult:
             failure = check_children()
             if failure:
                 break
+            if now >= next_cpu_read:  # the last reading before a child exits is its total
+                next_cpu_read = now + 0.25
+                for name, child in group.children.items():
+                    cpu_now[name] = child.cpu_time_s() or cpu_now[name]
             if watcher.clock_ns != last_clock:
                 last_clock, last_advance = watcher.clock_ns, now
             elif now - last_advance > options.stall_timeout_s and config["plant"].get("mode", "lockstep") == "lockstep":
@@ -299,6 +308,9 @@ def run_experiment(options: RunOptions) -> RunResult:
         progress.end()
         wall_s = time.monotonic() - (t_first or t_start)
         sim_s = max(watcher.clock_ns, 0) / 1e9 if watcher else 0.0
+        for name, child in group.children.items():
+            cpu_now[name] = child.cpu_time_s() or cpu_now.get(name)
+        cpu_s = {n: cpu_now[n] - cpu_at_start[n] for n in cpu_now if cpu_now.get(n) is not None and cpu_at_start.get(n) is not None}
         if failure is None and interrupted is None:
             time.sleep(0.3)  # the recorder takes the plant's last messages
         group.stop_all(last=("recorder",))
@@ -316,7 +328,8 @@ def run_experiment(options: RunOptions) -> RunResult:
         raise BrhlError(f"{failure} (bag so far in {bag_dir})")
     from ..analysis.summary import write_results
 
-    result.summary = write_results(out_dir, config=config, config_source=source, wall_time_s=wall_s)
+    result.summary = write_results(out_dir, config=config, config_source=source, wall_time_s=wall_s,
+                                   extra_loop={"cpu_s_per_node": cpu_s})
     return result
 
 

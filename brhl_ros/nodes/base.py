@@ -200,7 +200,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     out (the recorder closes its bag there). A :class:`BrhlError` prints as one line on stderr.
     """
     import rclpy
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
 
     rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.ALL)
@@ -208,7 +208,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     code = 0
     try:
         node = factory()
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "done", False):
             executor.spin_once(timeout_sec=0.1)
@@ -232,6 +232,23 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         if rclpy.ok():
             rclpy.shutdown()
     return code
+
+
+def make_executor(context=None):
+    """The executor every node spins in: rclpy's C++ EventsExecutor (callbacks dispatched without
+    rebuilding a wait set per message, several times cheaper per message than the Python
+    SingleThreadedExecutor), unless BRHL_EXECUTOR=single asks for the classic one."""
+    import os
+
+    from rclpy.executors import SingleThreadedExecutor
+
+    if os.environ.get("BRHL_EXECUTOR", "events") == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:  # an rclpy without it
+            return SingleThreadedExecutor(context=context)
+        return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
 
 
 def _exe_name() -> str:
