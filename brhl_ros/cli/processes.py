@@ -127,6 +127,7 @@ class ProcessGroup:
             if child.poll() is None:
                 try:
                     child.popen.send_signal(signal.SIGINT)
+                    child.popen.send_signal(signal.SIGCONT)  # a frozen child must be able to act on it
                 except ProcessLookupError:
                     pass
         deadline = time.monotonic() + timeout_s

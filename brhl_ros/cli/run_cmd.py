@@ -51,6 +51,8 @@ GRAPH = {
 STALL_CHAIN = ((T.GAIT_REFERENCE, "gait_reference"), (T.TRACKING_ERROR, "pid_controller"), (T.PAM_PRESSURES, "pam_driver"))
 
 DEFAULT_CADENCE = 105.0
+#: The plant's exit code when a lockstep command did not come in time.
+PLANT_TIMEOUT_EXIT = 3
 
 
 @dataclass
@@ -256,29 +258,35 @@ def run_experiment(options: RunOptions) -> RunResult:
             if child.name == "plant" and child.poll() == 0 and t_first is not None:
                 return None
             detail = child.last_error_line()
+            if child.name == "plant" and child.poll() == PLANT_TIMEOUT_EXIT and watcher is not None:
+                return f"node {watcher.silent_node()} stopped answering ({detail})"
             return f"node {child.name} {describe_exit(child.poll())}" + (f": {detail}" if detail else "")
 
         deadline = time.monotonic() + options.match_timeout_s
         while True:
             executor.spin_once(timeout_sec=0.05)
-            failure = check_children() or (f"interrupted ({stop_requested[0]}) before the first cycle" if stop_requested else None)
+            failure = check_children()
             if failure:
                 raise BrhlError(failure)
+            if stop_requested:
+                interrupted = f"{stop_requested[0]}, before the first cycle"
+                break
             missing = watcher.missing_endpoints()
             if not missing:
                 break
             if time.monotonic() > deadline:
                 raise BrhlError(f"the loop did not connect within {options.match_timeout_s:.0f} s; missing {', '.join(missing[:4])}")
         settle = time.monotonic() + 0.3  # let the endpoints that see each other finish matching
-        while time.monotonic() < settle:
+        while time.monotonic() < settle and not interrupted:
             executor.spin_once(timeout_sec=0.05)
         cpu_at_start = {name: child.cpu_time_s() for name, child in group.children.items()}
         cpu_now = dict(cpu_at_start)
         next_cpu_read = 0.0
-        watcher.start()
+        if not interrupted:
+            watcher.start()
         t_first = time.monotonic()
         last_clock, last_advance = -1, time.monotonic()
-        while True:
+        while not interrupted:
             executor.spin_once(timeout_sec=0.02)
             now = time.monotonic()
             if stop_requested:
@@ -328,6 +336,8 @@ def run_experiment(options: RunOptions) -> RunResult:
         raise BrhlError(f"{failure} (bag so far in {bag_dir})")
     from ..analysis.summary import write_results
 
+    if interrupted and sim_s <= 0.0:
+        return result  # nothing ran: the (empty) bag is kept, there is nothing to summarise
     result.summary = write_results(out_dir, config=config, config_source=source, wall_time_s=wall_s,
                                    extra_loop={"cpu_s_per_node": cpu_s})
     return result

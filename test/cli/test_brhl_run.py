@@ -42,6 +42,24 @@ def _wait_gone(text: str, timeout_s: float = 5.0) -> list[int]:
     return _processes_mentioning(text)
 
 
+def _start_long_run(out: Path, node: str) -> tuple[subprocess.Popen, int]:
+    """Start a 50-cycle run into ``out``; return it and the pid of ``node`` once the loop runs."""
+    proc = subprocess.Popen([BRHL, "run", "--cycles", "50", "--out", str(out)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    plant_log = out / "logs" / "plant.log"
+    while time.monotonic() < deadline:
+        if plant_log.is_file() and "started" in plant_log.read_text(errors="replace"):
+            pids = [p for p in _processes_mentioning(str(out))
+                    if f"/{node} " in Path(f"/proc/{p}/cmdline").read_text(errors="replace").replace("\0", " ")]
+            if pids:
+                time.sleep(1.0)  # well into the run
+                return proc, pids[0]
+        time.sleep(0.2)
+    proc.kill()
+    raise AssertionError(f"{node} never started")
+
+
 def _brhl(*args: str, timeout: float = 180) -> subprocess.CompletedProcess:
     return subprocess.run([BRHL, *args], capture_output=True, text=True, timeout=timeout)
 
@@ -126,18 +144,9 @@ def test_bad_configuration_refused_before_anything_starts(tmp_path):
 def test_killed_node_stops_the_run_naming_it(tmp_path):
     """Killing pid_controller mid-run: brhl exits non-zero naming it, the bag is closed, nothing is left."""
     out = tmp_path / "results"
-    proc = subprocess.Popen([BRHL, "run", "--cycles", "50", "--out", str(out)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc, victim = _start_long_run(out, "pid_controller")
     try:
-        deadline = time.monotonic() + 60
-        victim = []
-        while time.monotonic() < deadline and not victim:
-            if (out / "bag").is_dir() and any((out / "bag").glob("*.mcap")):
-                victim = [p for p in _processes_mentioning(str(out)) if "pid_controller" in Path(f"/proc/{p}/cmdline").read_text(errors="replace")]
-            time.sleep(0.2)
-        assert victim, "pid_controller never started"
-        time.sleep(1.0)
-        os.kill(victim[0], signal.SIGKILL)
+        os.kill(victim, signal.SIGKILL)
         t_kill = time.monotonic()
         _, stderr = proc.communicate(timeout=30)
         stopped_after_s = time.monotonic() - t_kill
@@ -154,13 +163,9 @@ def test_killed_node_stops_the_run_naming_it(tmp_path):
 def test_ctrl_c_stops_cleanly_and_keeps_the_bag(tmp_path):
     """SIGINT to brhl run: exit 130, the bag is complete and summarised, no process is left."""
     out = tmp_path / "results"
-    proc = subprocess.Popen([BRHL, "run", "--cycles", "50", "--out", str(out)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    proc, _ = _start_long_run(out, "plant")
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not (out / "bag").is_dir():
-            time.sleep(0.2)
-        time.sleep(4.0)
+        time.sleep(2.0)
         proc.send_signal(signal.SIGINT)
         _, stderr = proc.communicate(timeout=30)
     finally:
@@ -169,4 +174,24 @@ def test_ctrl_c_stops_cleanly_and_keeps_the_bag(tmp_path):
     assert proc.returncode == 130, stderr
     assert "interrupted" in stderr and "Traceback" not in stderr
     assert (out / "bag" / "metadata.yaml").is_file() and (out / "summary.json").is_file()
+    assert _wait_gone(str(out), 5.0) == []
+
+
+def test_a_node_that_stops_answering_is_named(tmp_path):
+    """A frozen pam_driver (SIGSTOP): brhl stops the run within seconds, naming pam_driver."""
+    out = tmp_path / "results"
+    proc, victim = _start_long_run(out, "pam_driver")
+    try:
+        os.kill(victim, signal.SIGSTOP)
+        _, stderr = proc.communicate(timeout=30)
+    finally:
+        try:
+            os.kill(victim, signal.SIGCONT)
+        except ProcessLookupError:
+            pass
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode != 0
+    assert "pam_driver stopped answering" in stderr and "Traceback" not in stderr
+    assert (out / "bag" / "metadata.yaml").is_file()
     assert _wait_gone(str(out), 5.0) == []
