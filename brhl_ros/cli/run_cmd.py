@@ -338,9 +338,23 @@ def run_experiment(options: RunOptions) -> RunResult:
 
     if interrupted and sim_s <= 0.0:
         return result  # nothing ran: the (empty) bag is kept, there is nothing to summarise
+    extra_loop: dict[str, Any] = {"cpu_s_per_node": cpu_s}
+    if config["plant"].get("mode") == "realtime":
+        extra_loop["late_commands"] = _late_commands(group.children["plant"].log_path)
     result.summary = write_results(out_dir, config=config, config_source=source, wall_time_s=wall_s,
-                                   extra_loop={"cpu_s_per_node": cpu_s})
+                                   extra_loop=extra_loop)
     return result
+
+
+def _late_commands(plant_log: Path) -> int | None:
+    """The realtime plant's count of late commands, from the line it logs when it stops."""
+    import re
+
+    try:
+        found = re.findall(r"late commands: (\d+) of \d+ cycles", plant_log.read_text(errors="replace"))
+    except OSError:
+        return None
+    return int(found[-1]) if found else None
 
 
 def _parse_set(values: list[str]) -> dict[str, dict[str, Any]]:
@@ -385,6 +399,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if loop:
         print(f"  {loop.get('cycles', 0)} control cycles, {result.sim_time_s:.2f} s simulated in {result.wall_time_s:.2f} s "
               f"(real-time factor {loop.get('real_time_factor', 0):.2f})")
+    if loop.get("late_commands") is not None:
+        print(f"  realtime: {loop['late_commands']} late commands (the previous one stayed in force)")
     return 130 if result.interrupted else 0
 
 

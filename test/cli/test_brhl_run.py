@@ -195,3 +195,14 @@ def test_a_node_that_stops_answering_is_named(tmp_path):
     assert "pam_driver stopped answering" in stderr and "Traceback" not in stderr
     assert (out / "bag" / "metadata.yaml").is_file()
     assert _wait_gone(str(out), 5.0) == []
+
+
+def test_realtime_run_reports_late_commands(tmp_path):
+    """--mode realtime runs on the wall clock and the summary counts the late commands."""
+    out = tmp_path / "results"
+    proc = _brhl("run", "--mode", "realtime", "--cycles", "1", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["loop"]["mode"] == "realtime"
+    assert isinstance(s["loop"]["late_commands"], int) and 0 <= s["loop"]["late_commands"] <= s["loop"]["cycles"]
+    assert "late commands" in proc.stdout
