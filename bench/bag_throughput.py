@@ -5,7 +5,8 @@
 2. Recorder: the ``recorder`` executable recording a publisher process at the loop's rates
    (9 topics at 200 Hz + 1 topic at 1 kHz) for ``--seconds``: messages lost, recorder CPU (% of one
    core), and the CPU per message vs the writer's (the ratio is rclpy's receive path).
-3. Player: the ``player`` executable playing that bag at rate 1 into nothing: timing error
+3. Player: the ``player`` executable playing that bag at rate 1 into nothing, with its playback
+   thread at SCHED_FIFO 10 (the default) and with normal scheduling: timing error
    (actual - scheduled publish) p50/p99/max and its CPU.
 
 Run: ``.venv/bin/python bench/bag_throughput.py [--seconds 5]``
@@ -47,24 +48,26 @@ def bench_writer(n: int) -> dict:
     msg = JointState(name=["hip", "knee", "ankle", "fourbar_drive", "fourbar_posterior", "fourbar_shank"],
                      position=[0.1] * 6, velocity=[0.2] * 6, effort=[0.3] * 6)
     data = bytes(serialize_message(msg))
+    raw = ours = 0.0
     with tempfile.TemporaryDirectory() as tmp:
-        with open(Path(tmp) / "raw.mcap", "wb") as fh:
-            w = Writer(fh, compression=CompressionType.ZSTD)
-            w.start(profile="ros2")
-            s = w.register_schema("sensor_msgs/msg/JointState", "ros2msg", b"")
-            c = w.register_channel("/joint_states", "cdr", s)
+        for round_ in range(3):  # interleaved, best of three each
+            with open(Path(tmp) / f"raw{round_}.mcap", "wb") as fh:
+                w = Writer(fh, compression=CompressionType.ZSTD)
+                w.start(profile="ros2")
+                s = w.register_schema("sensor_msgs/msg/JointState", "ros2msg", b"")
+                c = w.register_channel("/joint_states", "cdr", s)
+                t = time.perf_counter()
+                for i in range(n):
+                    w.add_message(c, i, data, i)
+                w.finish()
+                raw = max(raw, n / (time.perf_counter() - t))
+            bw = BagWriter(Path(tmp) / f"bag{round_}")
+            c = bw.add_topic("/joint_states", "sensor_msgs/msg/JointState")
             t = time.perf_counter()
             for i in range(n):
-                w.add_message(c, i, data, i)
-            w.finish()
-            raw = n / (time.perf_counter() - t)
-        bw = BagWriter(Path(tmp) / "bag")
-        c = bw.add_topic("/joint_states", "sensor_msgs/msg/JointState")
-        t = time.perf_counter()
-        for i in range(n):
-            bw.write_channel(c, data, i, i)
-        bw.close()
-        ours = n / (time.perf_counter() - t)
+                bw.write_channel(c, data, i, i)
+            bw.close()
+            ours = max(ours, n / (time.perf_counter() - t))
     return {"messages": n, "raw_mcap_msg_per_s": raw, "bag_writer_msg_per_s": ours, "ratio": ours / raw,
             "message_bytes": len(data)}
 
@@ -78,7 +81,8 @@ def bench_recorder(seconds: float, bag: Path, writer_rate: float) -> dict:
                             "-p", "exclude_regex:=/rosout|/parameter_events"],
                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     pub = subprocess.Popen([sys.executable, str(script), str(seconds)], stdout=subprocess.PIPE, text=True)
-    assert pub.stdout.readline().strip() == "started"
+    while pub.stdout.readline().strip() != "started":  # Fast DDS may log to stdout first
+        assert pub.poll() is None
     c0, t0 = cpu_s(rec.pid), time.monotonic()
     out = pub.communicate(timeout=seconds * 10 + 60)[0]
     c1, t1 = cpu_s(rec.pid), time.monotonic()
@@ -99,8 +103,9 @@ def bench_recorder(seconds: float, bag: Path, writer_rate: float) -> dict:
             "dropped_reported": meta.custom_data.get("brhl_dropped_messages")}
 
 
-def bench_player(bag: Path) -> dict:
-    player = subprocess.Popen([str(BIN / "player"), "--ros-args", "-p", f"bag:={bag}"],
+def bench_player(bag: Path, priority: int) -> dict:
+    player = subprocess.Popen([str(BIN / "player"), "--ros-args", "-p", f"bag:={bag}",
+                               "-p", f"realtime_priority:={priority}"],
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     time.sleep(0.5)
     c0, t0 = cpu_s(player.pid), time.monotonic()
@@ -130,8 +135,10 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "loop_bag"
         recorder = bench_recorder(args.seconds, bag, writer["bag_writer_msg_per_s"])
-        player = bench_player(bag)
-    print(json.dumps({"load_average_1min": load, "writer": writer, "recorder": recorder, "player": player}, indent=2))
+        player = bench_player(bag, 10)
+        player_normal = bench_player(bag, 0)
+    print(json.dumps({"load_average_1min": load, "writer": writer, "recorder": recorder,
+                      "player_realtime_priority_10": player, "player_normal_scheduling": player_normal}, indent=2))
     return 0
 
 

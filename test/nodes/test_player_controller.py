@@ -1,0 +1,122 @@
+"""Replay into the controller: a recorded run's /joint_states and /gait/reference, played into a
+fresh pid_controller, give back the recorded torque demands on /joint_commands.
+
+The run is paced at the loop's 200 Hz (and the reference lookahead spread over 40 ms), and replayed
+at half speed, so the controller gets its messages at no more than the rate its subscriptions are
+sized for (keep-last 50): an unpaced run replayed at rate 1 arrives as one burst that outgrows them.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+
+from brhl_ros import topics as T
+from brhl_ros.bag import read_messages
+
+pid_module = pytest.importorskip("brhl_ros.nodes.pid_controller", reason="brhl_ros.nodes.pid_controller is not there")
+from brhl_ros.nodes.player import Player  # noqa: E402
+from brhl_ros.nodes.recorder import Recorder  # noqa: E402
+
+CYCLES = 120
+PERIOD_NS = 5_000_000
+
+
+def spin_until(executor, condition, timeout_s=20.0):
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        assert time.monotonic() < deadline, "condition not reached"
+        executor.spin_once(timeout_sec=0.01)
+
+
+def joint_state(names, stamp_ns, pos, vel):
+    msg = JointState(name=list(names), position=list(pos), velocity=list(vel))
+    msg.header.stamp = T.ns_to_stamp(stamp_ns)
+    return msg
+
+
+def reference(k):
+    t = k * PERIOD_NS * 1e-9
+    w = 2 * math.pi
+    pos = [0.3 * math.sin(w * t), 0.6 * (1 - math.cos(w * t)), 0.1 * math.sin(2 * w * t)]
+    vel = [0.3 * w * math.cos(w * t), 0.6 * w * math.sin(w * t), 0.2 * w * math.cos(2 * w * t)]
+    return pos, vel
+
+
+def commands(bag):
+    out = []
+    for m in read_messages(bag, topics=[T.JOINT_COMMANDS]):
+        msg = deserialize_message(m.data, JointState)
+        out.append((T.stamp_to_ns(msg.header.stamp), tuple(msg.name), tuple(msg.effort)))
+    return out
+
+
+def test_replayed_states_and_references_reproduce_the_torque_demands(rclpy_context, tmp_path):
+    """Recorded /joint_commands == /joint_commands of a fresh controller fed the bag's inputs."""
+    ctx = rclpy_context
+    ex = SingleThreadedExecutor(context=ctx)
+    rec_topics = [T.JOINT_STATES, T.GAIT_REFERENCE, T.JOINT_COMMANDS]
+
+    source = Node("run_source", context=ctx)
+    state_pub = source.create_publisher(JointState, T.JOINT_STATES, T.loop_qos())
+    ref_pub = source.create_publisher(JointState, T.GAIT_REFERENCE, T.loop_qos())
+    controller = pid_module.PidControllerNode(context=ctx)
+    rec = Recorder(context=ctx, parameter_overrides=[
+        Parameter("bag_dir", value=str(tmp_path / "run")), Parameter("discovery_period_s", value=0.05),
+        Parameter("topics", Parameter.Type.STRING_ARRAY, rec_topics)])
+    for node in (source, controller, rec):
+        ex.add_node(node)
+    spin_until(ex, lambda: set(rec_topics) <= set(rec.recorded_topics)
+               and state_pub.get_subscription_count() >= 2 and ref_pub.get_subscription_count() >= 2)
+    refs_sent = 0
+    while refs_sent < T.REFERENCE_LOOKAHEAD:  # the lookahead, spread over 40 ms so no burst outgrows a queue
+        pos, vel = reference(refs_sent)
+        ref_pub.publish(joint_state(T.REFERENCE_JOINTS, refs_sent * PERIOD_NS, pos, vel))
+        refs_sent += 1
+        pause = time.monotonic() + 0.001
+        spin_until(ex, lambda: time.monotonic() >= pause)
+    start = time.monotonic()
+    for k in range(CYCLES):
+        spin_until(ex, lambda: time.monotonic() >= start + k * PERIOD_NS * 1e-9)  # the loop's 200 Hz pace
+        while refs_sent < min(CYCLES, k + T.REFERENCE_LOOKAHEAD):
+            pos, vel = reference(refs_sent)
+            ref_pub.publish(joint_state(T.REFERENCE_JOINTS, refs_sent * PERIOD_NS, pos, vel))
+            refs_sent += 1
+        pos, vel = reference(k)
+        actual = [p - 0.02 * math.sin(0.1 * k + i) for i, p in enumerate(pos)]
+        state_pub.publish(joint_state(T.JOINT_STATE_NAMES[:3], k * PERIOD_NS, actual, [v * 0.9 for v in vel]))
+        spin_until(ex, lambda: controller.answered == k + 1)
+    spin_until(ex, lambda: rec.message_counts.get(T.JOINT_COMMANDS, 0) == CYCLES)
+    rec.close()
+    for node in (source, controller, rec):
+        ex.remove_node(node)
+        node.destroy_node()
+
+    fresh = pid_module.PidControllerNode(context=ctx)
+    rec2 = Recorder(context=ctx, parameter_overrides=[
+        Parameter("bag_dir", value=str(tmp_path / "replay")), Parameter("discovery_period_s", value=0.05),
+        Parameter("topics", Parameter.Type.STRING_ARRAY, [T.JOINT_COMMANDS])])
+    player = Player(context=ctx, parameter_overrides=[
+        Parameter("bag", value=str(tmp_path / "run")), Parameter("wait_for_subscribers_s", value=10.0),
+        Parameter("rate", value=0.5),  # half speed: margin for a loaded machine (keep-last 50 = 0.5 s)
+        Parameter("delay_s", value=0.3),
+        Parameter("topics", Parameter.Type.STRING_ARRAY, [T.JOINT_STATES, T.GAIT_REFERENCE])])
+    for node in (fresh, rec2, player):
+        ex.add_node(node)
+    try:
+        spin_until(ex, lambda: player.done)
+        spin_until(ex, lambda: rec2.message_counts.get(T.JOINT_COMMANDS, 0) == CYCLES)
+        rec2.close()
+    finally:
+        player.close()
+        for node in (fresh, rec2, player):
+            node.destroy_node()
+    recorded, replayed = commands(tmp_path / "run"), commands(tmp_path / "replay")
+    assert len(recorded) == CYCLES and any(abs(e) > 1.0 for _, _, eff in recorded for e in eff)
+    assert replayed == recorded
