@@ -1,14 +1,35 @@
-"""Where the package's installed files are: share/brhl_ros (urdf/, config/) and the data tables."""
+"""Where installed files are: a package's share directory (urdf/, config/, msg/) and the data tables."""
 from __future__ import annotations
 
+import os
+import sys
 from importlib import resources
 from pathlib import Path
 
 PACKAGE = "brhl_ros"
 
 
+def package_share_dir(package: str) -> Path | None:
+    """``<prefix>/share/<package>`` of an installed ROS package, or None when it is not installed.
+
+    Uses the ament index (AMENT_PREFIX_PATH) on a sourced ROS install; in a plain venv with the ROS
+    wheels (no AMENT_PREFIX_PATH) the interpreter's prefix is the one ament prefix.
+    """
+    if os.environ.get("AMENT_PREFIX_PATH"):
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+        try:
+            return Path(get_package_share_directory(package))
+        except PackageNotFoundError:
+            pass
+    share = Path(sys.prefix) / "share"
+    if (share / "ament_index" / "resource_index" / "packages" / package).exists() or (share / package).is_dir():
+        return share / package
+    return None
+
+
 def share_dir() -> Path:
-    """The package's share directory (``<prefix>/share/brhl_ros``), via the ament index.
+    """brhl_ros's share directory (``<prefix>/share/brhl_ros``).
 
     When brhl_ros is imported from a source checkout (package.xml beside the package, as in an
     editable install or a test run from the repository), the checkout itself is the share directory,
@@ -17,16 +38,8 @@ def share_dir() -> Path:
     checkout = Path(__file__).resolve().parent.parent
     if (checkout / "package.xml").is_file() and (checkout / "setup.py").is_file():
         return checkout
-    try:
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
-        try:
-            return Path(get_package_share_directory(PACKAGE))
-        except PackageNotFoundError:
-            pass
-    except ImportError:  # no ament_index_python: a pure-model use of the package
-        pass
-    return checkout
+    installed = package_share_dir(PACKAGE)
+    return installed if installed is not None else checkout
 
 
 def share_file(*parts: str) -> Path:

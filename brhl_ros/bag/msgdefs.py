@@ -55,23 +55,13 @@ def split_type_name(type_name: str) -> tuple[str, str, str]:
 
 
 def _share_dir(package: str) -> Path:
-    """``<prefix>/share/<package>`` via the ament index; without AMENT_PREFIX_PATH (a plain venv
-    with ROS wheels) the interpreter's prefix is the one ament prefix."""
-    import os
-    import sys
+    """``<prefix>/share/<package>`` of an installed message package (BagError if absent)."""
+    from ..resources import package_share_dir
 
-    if os.environ.get("AMENT_PREFIX_PATH"):
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
-
-        try:
-            return Path(get_package_share_directory(package))
-        except PackageNotFoundError:
-            pass
-    else:
-        share = Path(sys.prefix) / "share"
-        if (share / "ament_index" / "resource_index" / "packages" / package).exists() or (share / package).is_dir():
-            return share / package
-    raise BagError(f"message package {package!r} is not installed (not in the ament index)")
+    share = package_share_dir(package)
+    if share is None:
+        raise BagError(f"message package {package!r} is not installed (not in the ament index)")
+    return share
 
 
 def interface_file(type_name: str, suffix: str) -> Path:
