@@ -9,12 +9,15 @@ r"""Physics checks of the simulated leg, as functions (the tests assert on them)
   ``m g d (1 - cos a)``;
 - the loop-closure error and the knee's agreement with :func:`brhl_ros.models.fourbar.knee_angle`
   while the muscles drive the knee through a gait's range (5 -> 65 -> 5 deg in one gait cycle);
-- the same when the knee hits its full-extension stop (impacts, then resting on it), the loop's worst case;
+- the knee striking its full-extension stop at about 6 rad/s (impact, rebound, resting on the extension
+  bumper), the loop's worst case, with the defaults and with each remedy (bumper, split drive torque)
+  taken away (:data:`STOP_VARIANTS`);
 - the CPU cost of one control cycle (5 physics steps with the muscle model at each, and the
   state read-out).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import xml.etree.ElementTree as ET
@@ -170,29 +173,71 @@ def knee_sweep(urdf_path: str | Path, settings: SimSettings | None = None, knee_
         sim.close()
 
 
-def extension_stop(urdf_path: str | Path, settings: SimSettings | None = None, duration_s: float = 1.0,
-                   period_s: float = 0.005) -> SweepResult:
-    """The extensor (400 kPa, flexor vented) drives the knee from 60 deg at -6 rad/s into its full-extension
-    stop; it rebounds and comes to rest against it, the hip swinging freely. The loop's worst case: at
-    each impact the drive's joint limit and the loop closure take the impulse together."""
-    sim = LegSim(urdf_path, settings)
-    try:
-        n_steps = int(round(period_s / sim.settings.physics_dt_s))
-        sim.reset(0.3, math.radians(60.0), knee_rate_rad_s=-6.0)
-        sim.set_pressures(0.0, 400e3)
-        closure = knee_err = cpu = 0.0
-        lo, hi = math.inf, -math.inf
-        cycles = int(round(duration_s / period_s))
-        for _ in range(cycles):
-            t0 = time.thread_time()
-            st = sim.step(n_steps)
-            cpu += time.thread_time() - t0
-            closure = max(closure, st.closure_error_m)
-            knee_err = max(knee_err, abs(st.knee_rad - fourbar.knee_angle(max(st.position_rad[1], 0.0))))
-            lo, hi = min(lo, st.knee_rad), max(hi, st.knee_rad)
-        return SweepResult(closure, knee_err, lo, hi, cycles, cpu)
-    finally:
-        sim.close()
+@dataclass(frozen=True)
+class StopResult:
+    """Outcome of :func:`extension_stop`."""
+
+    max_closure_error_m: float
+    rest_closure_error_m: float  #: largest closure error over the last quarter (resting on the stop)
+    knee_min_rad: float
+    knee_rest_rad: float  #: knee angle at the end
+    impact_rate_rad_s: float  #: fastest extension (most negative knee rate) before the knee first stops
+    cycles: int
+    cpu_s: float  #: thread CPU time spent in LegSim.step, stepping a control period at a time
+
+
+def extension_stop(urdf_path: str | Path, settings: SimSettings | None = None, duration_s: float = 0.5,
+                   period_s: float = 0.005, knee_rad: float = math.radians(5.0), knee_rate_rad_s: float = -4.5,
+                   flexor_pa: float = 300e3, extensor_pa: float = 400e3, hip_rad: float = 0.3) -> StopResult:
+    """Terminal swing into the full-extension stop: the knee starts at ``knee_rad`` extending at
+    ``knee_rate_rad_s``, the extensor's pressure above the flexor's drives it into the stop, where it
+    rebounds and comes to rest pressed against it; the hip swings freely (the loop's worst case: an
+    impact, then a static load on the stop).
+
+    The defaults strike at about 6 rad/s (Winter's fastest knee extension in terminal swing is about
+    6 rad/s at 86 % of the cycle) and rest with an extension torque of ``r (F_flexor - F_extensor)``
+    at the stop (about -14 N m on the drive with the default joint)."""
+    def run(per_step: bool):
+        sim = LegSim(urdf_path, settings)
+        try:
+            n_steps = int(round(period_s / sim.settings.physics_dt_s))
+            sim.reset(hip_rad, knee_rad, knee_rate_rad_s=knee_rate_rad_s)
+            sim.set_pressures(flexor_pa, extensor_pa)
+            closure = rest = cpu = 0.0
+            lo, impact, stopped = math.inf, 0.0, False
+            cycles = int(round(duration_s / period_s))
+            for c in range(cycles):
+                t0 = time.thread_time()
+                for _ in range(n_steps if per_step else 1):
+                    st = sim.step(1 if per_step else n_steps)
+                    closure = max(closure, st.closure_error_m)
+                    if c >= cycles - cycles // 4:
+                        rest = max(rest, st.closure_error_m)
+                    lo = min(lo, st.knee_rad)
+                    if not stopped:
+                        impact = min(impact, st.knee_rate_rad_s)
+                        stopped = st.knee_rate_rad_s >= 0.0
+                cpu += time.thread_time() - t0
+            return StopResult(closure, rest, lo, st.knee_rad, impact, cycles, cpu)
+        finally:
+            sim.close()
+
+    # the extremes from a read-out after every physics step; the cost from the plant's own stepping
+    # (one read-out per control period) over the same, deterministic, motion
+    extremes = run(True)
+    return dataclasses.replace(extremes, cpu_s=run(False).cpu_s)
+
+
+#: The stop with the defaults and with each remedy alone (docs/plant.md compares them).
+STOP_VARIANTS = (
+    ("default (bumper, split drive torque)", SimSettings()),
+    ("bumper, drive torque on fourbar_drive alone", SimSettings(split_drive_torque=False)),
+    ("URDF limit only, split drive torque", SimSettings(bumper_stiffness_nm_rad=0.0)),
+    ("URDF limit only, drive torque alone (the former plant)",
+     SimSettings(bumper_stiffness_nm_rad=0.0, split_drive_torque=False)),
+    ("URDF limit only, drive torque alone, 8 inner iterations",
+     SimSettings(bumper_stiffness_nm_rad=0.0, split_drive_torque=False, inner_iterations=8)),
+)
 
 
 def main() -> int:
@@ -217,9 +262,11 @@ def main() -> int:
         print(f"knee sweep {math.degrees(r.knee_min_rad):.1f}-{math.degrees(r.knee_max_rad):.1f} deg, {label}: "
               f"closure max {r.max_closure_error_m:.3g} m, knee vs model max {math.degrees(r.max_knee_model_error_rad):.2g} deg, "
               f"{1e6 * r.cpu_s / r.cycles:.0f} us CPU per 5-step cycle")
-    r = extension_stop(urdf)
-    print(f"extension stop (impact at 6 rad/s, rebounds, rest on the stop): closure max {r.max_closure_error_m:.3g} m, "
-          f"knee min {math.degrees(r.knee_min_rad):.2f} deg, {1e6 * r.cpu_s / r.cycles:.0f} us CPU per 5-step cycle")
+    for label, settings in STOP_VARIANTS:
+        r = extension_stop(urdf, settings)
+        print(f"extension stop, {label}: impact {r.impact_rate_rad_s:.2f} rad/s, closure max {r.max_closure_error_m:.3g} m "
+              f"(resting {r.rest_closure_error_m:.2g} m), knee min {math.degrees(r.knee_min_rad):.3f} deg, "
+              f"rest {math.degrees(r.knee_rest_rad):.3f} deg, {1e6 * r.cpu_s / r.cycles:.0f} us CPU per 5-step cycle")
     return 0
 
 

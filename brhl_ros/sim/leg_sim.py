@@ -13,7 +13,25 @@ Actuation, applied at every physics step (PyBullet clears joint torques after ea
   muscles' current pressures, ``T = r (F_flexor - F_extensor)``) on ``fourbar_drive``; the force
   therefore follows the angle between control updates;
 - ankle (``ankle_mode``): ``locked`` at neutral or ``gait`` (a stiff position servo, PyBullet's
-  ``POSITION_CONTROL`` with a torque bound), or ``torque`` (a commanded torque).
+  ``POSITION_CONTROL`` with a torque bound), or ``torque`` (a commanded torque);
+- the knee's extension bumper (:func:`bumper_torque_nm`): an elastomer stop between thigh and shank
+  that engages :attr:`SimSettings.bumper_engage_rad` before full extension, a unilateral spring-damper
+  on the knee angle (evaluated one physics step ahead) whose drive-shaft equivalent
+  ``T_b d knee / d theta`` (virtual work) is added to the muscles' torque. The URDF limit of
+  ``fourbar_drive`` at 0 stays as a backstop only.
+
+The drive-shaft torque as generalised forces. In the tree the shank hangs from the anterior bar, so
+a torque on ``fourbar_drive`` alone must reach the shank through the cut joint: the solver's loop
+rows then carry the whole torque, and near full extension (where ``d knee / d theta`` is smallest and
+the loop's rows are worst conditioned) a loaded stop or an impact opens the loop by tenths of a
+millimetre. On the closed loop, every generalised force ``Q`` with the same virtual work
+``S^T Q = S^T e_drive T`` (``S`` the loop's velocity basis: hip, knee, ankle if free) moves the leg the same
+way; they differ only in the force the cut joint must carry. :class:`LegSim` applies the drive
+torque ``T`` as ``Q_drive = T (1 + beta (1 - r))`` on ``fourbar_drive`` and ``Q_shank = T beta`` on
+``fourbar_shank`` (``r = d knee / d theta``; exact for every ``beta``), with ``beta(theta)`` the shank
+share of ``Q = M S (S^T M S)^-1 S^T e_drive`` (``M`` the tree's mass matrix from
+``calculateMassMatrix``), the split that needs no cut-joint force at all; ``beta`` is tabulated once
+over the drive range (:attr:`SimSettings.split_drive_torque`).
 
 Physics settings and why:
 
@@ -52,6 +70,48 @@ ANKLE_MODES = ("locked", "gait", "torque")
 SIM_JOINTS = ("hip", "fourbar_drive", "fourbar_posterior", "fourbar_shank", "ankle")
 _HIP, _DRIVE, _POST, _SHANK, _ANKLE = range(5)
 _FD_STEP_RAD = 1e-6
+#: Grid step of the tabulated drive-torque split ``beta(theta)``.
+_SPLIT_STEP_RAD = math.radians(0.5)
+#: Largest allowed engagement angle of the extension bumper.
+BUMPER_ENGAGE_MAX_RAD = math.radians(5.0)
+
+
+def bumper_torque_nm(knee_rad: float, knee_rate_rad_s: float, engage_rad: float, stiffness_nm_rad: float,
+                     damping_nm_s: float, lookahead_s: float = 0.0) -> float:
+    r"""Torque (N m, + flexion) of the knee's extension bumper, a unilateral spring-damper.
+
+    .. math:: T_b = \max\left(0,\; k\,(q_e - \hat q) - c\,\dot q\right) \quad (\hat q < q_e),
+              \qquad T_b = 0 \quad (\hat q \ge q_e), \qquad \hat q = q + \dot q\,\tau
+
+    with ``q`` the knee angle, ``q_e`` the angle where the bumper starts to be compressed, ``k`` its
+    stiffness and ``c`` its damping (the linear Kelvin-Voigt contact model; the ``max`` keeps the
+    bumper from pulling the knee back while it leaves: G. Gilardi, I. Sharf, "Literature survey of
+    contact dynamics modelling", Mechanism and Machine Theory 37 (2002) 1213-1239, sec. 3.1). With
+    ``tau`` the physics step the spring is evaluated at the angle the step is heading to (semi-implicit
+    in position): a knee that would cross into the bumper within one step meets it in that step
+    instead of one step late, at the price of an extra ``k tau`` of damping while compressed.
+
+    Parameters
+    ----------
+    knee_rad, knee_rate_rad_s
+        Knee angle (rad, + flexion, 0 at full extension) and rate (rad/s).
+    engage_rad
+        Knee angle where the bumper engages (rad).
+    stiffness_nm_rad, damping_nm_s
+        ``k`` (N m/rad) and ``c`` (N m s/rad).
+    lookahead_s
+        ``tau`` (s): 0 for the plain law, the physics step in :class:`LegSim`.
+
+    Returns
+    -------
+    float
+        The bumper's knee torque, >= 0 (it only ever flexes the knee).
+    """
+    penetration = engage_rad - knee_rad - knee_rate_rad_s * lookahead_s
+    if penetration <= 0.0:
+        return 0.0
+    torque = stiffness_nm_rad * penetration - damping_nm_s * knee_rate_rad_s
+    return torque if torque > 0.0 else 0.0
 
 
 @dataclass(frozen=True)
@@ -80,6 +140,15 @@ class SimSettings:
         PyBullet position-servo gains of the ankle (fraction of the error removed per step).
     drive_damping_nm_s : float
         Explicit viscous torque ``-c theta_dot`` on the drive shaft (0: none).
+    bumper_engage_rad : float
+        Knee angle where the extension bumper starts to be compressed (rad, in [0, 5 deg]).
+    bumper_stiffness_nm_rad, bumper_damping_nm_s : float
+        Stiffness (N m/rad) and damping (N m s/rad) of the bumper on the knee angle
+        (:func:`bumper_torque_nm`, evaluated one physics step ahead; stiffness 0: no bumper, only the
+        URDF limit stops the drive).
+    split_drive_torque : bool
+        Apply the drive-shaft torque (muscles, damping, bumper) as the split generalised force that
+        needs no cut-joint force (module docstring); False: on ``fourbar_drive`` alone.
     gravity_m_s2 : float
         Gravitational acceleration (along -z).
     hip_height_m : float
@@ -98,6 +167,10 @@ class SimSettings:
     ankle_servo_position_gain: float = 0.2
     ankle_servo_velocity_gain: float = 1.0
     drive_damping_nm_s: float = 0.0
+    bumper_engage_rad: float = math.radians(0.5)
+    bumper_stiffness_nm_rad: float = 5.0e4
+    bumper_damping_nm_s: float = 100.0
+    split_drive_torque: bool = True
     gravity_m_s2: float = 9.81
     hip_height_m: float = 1.0
     gui: bool = False
@@ -122,10 +195,13 @@ class SimSettings:
                 raise ParameterError(f"{name} ({value}) must be in (0, 1]")
         if self.ankle_mode not in ANKLE_MODES:
             raise ParameterError(f"ankle_mode ({self.ankle_mode!r}) must be one of {', '.join(ANKLE_MODES)}")
-        for name in ("drive_damping_nm_s", "gravity_m_s2"):
+        for name in ("drive_damping_nm_s", "gravity_m_s2", "bumper_stiffness_nm_rad", "bumper_damping_nm_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ParameterError(f"{name} ({value}) must be finite and >= 0")
+        if not (math.isfinite(self.bumper_engage_rad) and 0.0 <= self.bumper_engage_rad <= BUMPER_ENGAGE_MAX_RAD):
+            raise ParameterError(f"bumper_engage_rad ({self.bumper_engage_rad}) must be in "
+                                 f"[0, {BUMPER_ENGAGE_MAX_RAD:.6f}] rad (0 .. 5 deg of knee flexion)")
 
 
 class LegState:
@@ -133,12 +209,14 @@ class LegState:
 
     Attributes (SI units): ``time_ns``; ``position_rad``, ``velocity_rad_s``, ``effort_nm``: lists in
     :data:`SIM_JOINTS` order; ``knee_rad``, ``knee_rate_rad_s``, ``knee_torque_nm`` (thigh-shank);
-    ``pressure_pa``, ``contraction``, ``force_n``: (flexor, extensor) lists; ``drive_torque_nm``;
+    ``pressure_pa``, ``contraction``, ``force_n``: (flexor, extensor) lists; ``drive_torque_nm`` (the
+    muscles' and the damping's); ``bumper_torque_nm`` (the extension bumper's knee torque at this state);
     ``closure_error_m``.
     """
 
     __slots__ = ("time_ns", "position_rad", "velocity_rad_s", "effort_nm", "knee_rad", "knee_rate_rad_s",
-                 "knee_torque_nm", "pressure_pa", "contraction", "force_n", "drive_torque_nm", "closure_error_m")
+                 "knee_torque_nm", "pressure_pa", "contraction", "force_n", "drive_torque_nm", "bumper_torque_nm",
+                 "closure_error_m")
 
     def __init__(self) -> None:
         self.time_ns = 0
@@ -152,6 +230,7 @@ class LegState:
         self.contraction = [0.0, 0.0]
         self.force_n = [0.0, 0.0]
         self.drive_torque_nm = 0.0
+        self.bumper_torque_nm = 0.0
         self.closure_error_m = 0.0
 
 
@@ -261,6 +340,8 @@ class LegSim:
         self._drive_held = False
         self._ankle_target = (0.0, 0.0)
         self._drive_range = g.limits_rad["fourbar_drive"]
+        self._split_lo, self._split_inv_step, self._split_beta = self._split_table()
+        self._bumper = (s.bumper_engage_rad, s.bumper_stiffness_nm_rad, s.bumper_damping_nm_s)
         self.state = LegState()
         self._configure_motors()
         self.reset()
@@ -272,12 +353,56 @@ class LegSim:
         inv_pos, inv_orn = p.invertTransform(info[3], info[4])
         return p.multiplyTransforms(inv_pos, inv_orn, point, (0.0, 0.0, 0.0, 1.0))[0]
 
+    def _split_table(self) -> tuple[float, float, list[float]]:
+        """``beta(theta)`` on a grid over the drive range: the shank share of a unit drive torque that needs no
+        cut-joint force, ``Q = M S (S^T M S)^-1 S^T e_drive`` (module docstring), at the assembled loop.
+
+        ``S`` has the columns hip, knee (``theta' = 1/r``, ``fourbar_posterior' = (d post/d theta)/r``,
+        ``fourbar_shank' = 1 - 1/r``) and, in ``ankle_mode`` torque, ankle (a servo-held ankle moves with the
+        shank, and its servo supplies the ankle's share); ``M`` is the engine's mass matrix at that
+        configuration (hip and ankle at 0: the tree's inertia does not depend on the hip angle, and little on
+        the ankle's).
+        """
+        import numpy as np
+
+        p, kp = self._p, self._knee_params
+        lo, hi = self._drive_range
+        n = max(2, int(math.ceil((hi - lo) / _SPLIT_STEP_RAD)) + 1)
+        step = (hi - lo) / (n - 1)
+        dofs = [i for i in range(p.getNumJoints(self.body, physicsClientId=self._cid))
+                if p.getJointInfo(self.body, i, physicsClientId=self._cid)[3] >= 0]  # movable joints, in DOF order
+        col = {joint: dofs.index(self._idx[k]) for k, joint in enumerate(SIM_JOINTS)}
+        free_ankle = self.settings.ankle_mode == "torque"
+        betas = []
+        for j in range(n):
+            theta = lo + j * step
+            sol = fb.solve(theta, kp)
+            ratio = fb.knee_angle_derivative(theta, kp)
+            a, b = max(theta - _FD_STEP_RAD, lo), min(theta + _FD_STEP_RAD, hi)
+            d_post = (fb.solve(b, kp).fourbar_posterior - fb.solve(a, kp).fourbar_posterior) / (b - a)
+            q = [0.0] * len(dofs)
+            q[col["fourbar_drive"]], q[col["fourbar_shank"]] = theta, sol.fourbar_shank
+            q[col["fourbar_posterior"]] = sol.fourbar_posterior
+            mass = np.array(p.calculateMassMatrix(self.body, q, physicsClientId=self._cid))
+            basis = np.zeros((len(dofs), 3 if free_ankle else 2))
+            basis[col["hip"], 0] = 1.0
+            basis[col["fourbar_drive"], 1] = 1.0 / ratio
+            basis[col["fourbar_posterior"], 1] = d_post / ratio
+            basis[col["fourbar_shank"], 1] = 1.0 - 1.0 / ratio
+            if free_ankle:
+                basis[col["ankle"], 2] = 1.0
+            unit = np.zeros(len(dofs))
+            unit[col["fourbar_drive"]] = 1.0
+            force = mass @ basis @ np.linalg.solve(basis.T @ mass @ basis, basis.T @ unit)
+            betas.append(float(force[col["fourbar_shank"]]))
+        return lo, 1.0 / step, betas
+
     def _configure_motors(self) -> None:
         """Which joints take a torque each step, and the ankle's servo."""
         p, s = self._p, self.settings
         idx = [self._idx[_HIP]]
         if not self._drive_held:
-            idx.append(self._idx[_DRIVE])
+            idx += [self._idx[_DRIVE], self._idx[_SHANK]]
         if s.ankle_mode == "torque":
             idx.append(self._idx[_ANKLE])
             p.setJointMotorControl2(self.body, self._idx[_ANKLE], p.VELOCITY_CONTROL, force=0.0,
@@ -351,8 +476,8 @@ class LegSim:
     def hold_drive(self, angle_rad: float | None, max_torque_nm: float = 1000.0) -> None:
         """Hold the drive shaft at ``angle_rad`` with a stiff servo instead of the muscles (None: muscles again).
 
-        For kinematic checks (knee held straight, a swept knee); the muscles' torque is not applied
-        while the shaft is held.
+        For kinematic checks (knee held straight, a swept knee); neither the muscles' torque nor the
+        extension bumper's is applied while the shaft is held (the servo holds the knee where it is told).
         """
         p = self._p
         i = self._idx[_DRIVE]
@@ -370,21 +495,45 @@ class LegSim:
     def step(self, n_steps: int = 1) -> LegState:
         """Advance ``n_steps`` physics steps, applying the actuators at each; return the (shared) state."""
         p, cid, body = self._p, self._cid, self.body
-        get_state, set_array, step_sim = p.getJointState, p.setJointMotorControlArray, p.stepSimulation
+        get_states, set_array, step_sim = p.getJointStates, p.setJointMotorControlArray, p.stepSimulation
         torque_mode = p.TORQUE_CONTROL
-        drive = self._idx[_DRIVE]
+        s = self.settings
+        knee_joints = (self._idx[_DRIVE], self._idx[_SHANK])
         forces, torque_idx = self._forces, self._torque_idx
         joint, joint_torque = self.joint, self._joint_torque
-        p1, p2, damping = self._p_flexor, self._p_extensor, self.settings.drive_damping_nm_s
+        ratio_of, kp = fb.knee_angle_derivative, self._knee_params
+        p1, p2, damping = self._p_flexor, self._p_extensor, s.drive_damping_nm_s
+        engage, stiffness, bumper_damping = self._bumper
+        dt = s.physics_dt_s
+        bumper = stiffness > 0.0
+        split, lo, inv_step, betas = s.split_drive_torque, self._split_lo, self._split_inv_step, self._split_beta
+        last = len(betas) - 2
+        hi = self._drive_range[1]
         forces[0] = self._hip_torque
         pam = not self._drive_held
-        if self.settings.ankle_mode == "torque":
+        if s.ankle_mode == "torque":
             forces[-1] = self._ankle_torque
         for _ in range(n_steps):
             if pam:
-                theta, rate = get_state(body, drive, physicsClientId=cid)[:2]
+                drive_js, shank_js = get_states(body, knee_joints, physicsClientId=cid)
+                theta, rate = drive_js[0], drive_js[1]
                 torque = joint_torque(p1, p2, theta, rate, joint) - damping * rate
-                forces[1] = torque
+                th = lo if theta < lo else (hi if theta > hi else theta)
+                ratio = ratio_of(th, kp)
+                if bumper:
+                    torque += ratio * bumper_torque_nm(theta + shank_js[0], rate + shank_js[1], engage, stiffness,
+                                                       bumper_damping, dt)
+                if split:
+                    x = (th - lo) * inv_step
+                    i = int(x)
+                    if i > last:
+                        i = last
+                    beta = betas[i] + (x - i) * (betas[i + 1] - betas[i])
+                    forces[1] = torque * (1.0 + beta * (1.0 - ratio))
+                    forces[2] = torque * beta
+                else:
+                    forces[1] = torque
+                    forces[2] = 0.0
             set_array(body, torque_idx, torque_mode, forces=forces, physicsClientId=cid)
             step_sim(physicsClientId=cid)
         self.time_ns += n_steps * self._step_ns
@@ -414,6 +563,8 @@ class LegSim:
         st.contraction[0], st.contraction[1] = e1, e2
         st.force_n[0], st.force_n[1] = f1, f2
         st.drive_torque_nm = drive_torque
+        st.bumper_torque_nm = 0.0 if self._drive_held else bumper_torque_nm(
+            st.knee_rad, st.knee_rate_rad_s, *self._bumper, self.settings.physics_dt_s)
         lo, hi = self._drive_range
         ratio = fb.knee_angle_derivative(min(max(theta, lo), hi), kp)  # the model's range (a stop yields a little)
         st.knee_torque_nm = drive_torque / ratio if ratio != 0.0 else 0.0

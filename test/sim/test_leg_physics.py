@@ -1,4 +1,5 @@
 """LegSim physics: compound pendulum period and energy, loop closure and knee agreement, actuator signs."""
+import dataclasses
 import math
 import xml.etree.ElementTree as ET
 
@@ -9,7 +10,7 @@ from brhl_ros.errors import ParameterError
 from brhl_ros.models import antagonistic, fourbar
 from brhl_ros.resources import share_file
 from brhl_ros.sim import checks
-from brhl_ros.sim.leg_sim import LegSim, SimSettings
+from brhl_ros.sim.leg_sim import LegSim, SimSettings, bumper_torque_nm
 
 URDF = share_file("urdf", "brhl_leg.urdf")
 
@@ -61,10 +62,78 @@ def test_loop_closes_and_knee_matches_the_fourbar_model_through_gait_range():
 
 
 def test_plain_gauss_seidel_lets_the_loop_open():
-    """Without inner iterations and with erp 0.2 the same sweep opens the loop over ten times more."""
+    """With erp 0.2, no inner iterations and the drive torque on fourbar_drive alone the sweep opens the loop over ten times more."""
     default = checks.knee_sweep(URDF).max_closure_error_m
-    plain = checks.knee_sweep(URDF, SimSettings(inner_iterations=1, erp=0.2)).max_closure_error_m
-    assert plain > 10.0 * default
+    plain = checks.knee_sweep(URDF, SimSettings(inner_iterations=1, erp=0.2, split_drive_torque=False))
+    assert plain.max_closure_error_m > 10.0 * default
+
+
+def test_split_drive_torque_relieves_the_cut_joint():
+    """With plain Gauss-Seidel, splitting the drive torque over drive and shank joints closes the sweep's loop over ten times better."""
+    plain = SimSettings(inner_iterations=1, erp=0.2)
+    split = checks.knee_sweep(URDF, plain).max_closure_error_m
+    alone = checks.knee_sweep(URDF, dataclasses.replace(plain, split_drive_torque=False)).max_closure_error_m
+    assert alone > 10.0 * split
+
+
+@pytest.fixture(scope="module")
+def stop_strike():
+    """The default extension-stop strike (about 6 rad/s), shared by the stop tests."""
+    return checks.extension_stop(URDF)
+
+
+def test_extension_stop_strike_keeps_the_loop_closed(stop_strike):
+    """Striking the full-extension stop at about 6 rad/s: closure < 1e-4 m through the impact and < 2e-5 m resting on it."""
+    assert -7.0 < stop_strike.impact_rate_rad_s < -5.5
+    assert stop_strike.max_closure_error_m < 1e-4
+    assert stop_strike.rest_closure_error_m < 2e-5
+
+
+def test_extension_stop_keeps_the_knee_in_its_range(stop_strike):
+    """The bumper stops the 6 rad/s knee before 0 deg and holds it inside its bumper band (0 .. 0.5 deg) at rest."""
+    engage = SimSettings().bumper_engage_rad
+    assert stop_strike.knee_min_rad > 0.0
+    assert 0.0 < stop_strike.knee_rest_rad < engage
+
+
+def test_urdf_limit_alone_lets_the_loop_open_at_the_stop():
+    """Without the bumper or the split (the URDF limit takes the strike) the loop opens over 5e-4 m and the knee passes 0 deg."""
+    r = checks.extension_stop(URDF, SimSettings(bumper_stiffness_nm_rad=0.0, split_drive_torque=False), duration_s=0.1)
+    assert r.max_closure_error_m > 5e-4
+    assert r.knee_min_rad < math.radians(-0.3)
+
+
+@pytest.mark.parametrize("knee_deg, rate, lookahead, expected", [
+    (1.0, 0.0, 0.0, 0.0),  # above the bumper
+    (0.5, -1.0, 0.0, 0.0),  # exactly at engagement
+    (0.4, 0.0, 0.0, 5e4 * math.radians(0.1)),  # spring only
+    (0.4, -2.0, 0.0, 5e4 * math.radians(0.1) + 200.0),  # compressing: spring + damper
+    (0.4, 2.0, 0.0, 0.0),  # leaving fast: the damper would pull, the bumper does not
+    (0.6, -6.0, 0.001, 5e4 * (math.radians(-0.1) + 0.006) + 600.0),  # arriving within the step: met one step ahead
+    (0.6, -6.0, 0.0, 0.0),  # the same without the look-ahead: not yet in contact
+])
+def test_bumper_torque_law(knee_deg, rate, lookahead, expected):
+    """T_b = max(0, k (q_e - q - q' tau) - c q') below the engagement angle, 0 above it (k 5e4 N m/rad, c 100 N m s/rad, q_e 0.5 deg)."""
+    torque = bumper_torque_nm(math.radians(knee_deg), rate, math.radians(0.5), 5e4, 100.0, lookahead)
+    assert torque == pytest.approx(expected, rel=1e-12, abs=1e-12)
+
+
+def test_bumper_torque_is_reported_and_pushes_the_knee_out():
+    """A knee placed inside the bumper reports the law's torque and is pushed towards flexion (no muscle, no gravity)."""
+    with LegSim(URDF, SimSettings(gravity_m_s2=0.0)) as sim:
+        sim.reset(0.0, math.radians(0.3))
+        s = sim.settings
+        assert sim.state.bumper_torque_nm == pytest.approx(s.bumper_stiffness_nm_rad * (s.bumper_engage_rad - math.radians(0.3)))
+        assert sim.step(1).knee_rate_rad_s > 0.0
+
+
+def test_held_drive_disables_the_bumper():
+    """While the drive shaft is held (kinematic checks) the bumper applies and reports no torque."""
+    with LegSim(URDF) as sim:
+        sim.hold_drive(0.0)
+        sim.reset(0.0, 0.0)
+        assert sim.step(5).bumper_torque_nm == 0.0
+        assert abs(sim.state.knee_rad) < math.radians(0.05)
 
 
 @pytest.mark.parametrize("p_flexor, p_extensor, sign", [(500e3, 100e3, 1.0), (100e3, 500e3, -1.0)])
@@ -81,10 +150,12 @@ def test_flexor_above_extensor_flexes_the_knee(p_flexor, p_extensor, sign):
 
 @pytest.mark.parametrize("torque, sign", [(10.0, 1.0), (-10.0, -1.0)])
 def test_positive_hip_torque_flexes_the_hip(torque, sign):
-    """Without gravity, a positive hip torque increases the hip angle (flexion)."""
+    """Without gravity and with the knee's muscles balanced (zero drive torque), a positive hip torque
+    increases the hip angle (flexion)."""
     with LegSim(URDF, SimSettings(gravity_m_s2=0.0)) as sim:
         sim.reset(0.0, math.radians(10.0))
-        sim.set_pressures(300e3, 300e3)
+        balanced = antagonistic.inverse_pressures(0.0, float(fourbar.drive_angle(math.radians(10.0))))
+        sim.set_pressures(balanced.p1_pa, balanced.p2_pa)
         sim.set_hip_torque(torque)
         st = sim.step(50)
         assert sign * st.position_rad[0] > math.radians(0.1)
@@ -146,7 +217,9 @@ def test_missing_urdf_is_refused(tmp_path):
 
 @pytest.mark.parametrize("field, value", [("physics_dt_s", -1.0), ("physics_dt_s", 0.02), ("erp", 0.0),
                                           ("erp", 1.5), ("solver_iterations", 0), ("ankle_mode", "floppy"),
-                                          ("drive_damping_nm_s", -1.0), ("inner_iterations", 2.5)])
+                                          ("drive_damping_nm_s", -1.0), ("inner_iterations", 2.5),
+                                          ("bumper_stiffness_nm_rad", -1.0), ("bumper_damping_nm_s", math.nan),
+                                          ("bumper_engage_rad", -0.01), ("bumper_engage_rad", 0.1)])
 def test_bad_settings_are_refused(field, value):
     """Out-of-range engine settings raise ParameterError quoting the field."""
     with pytest.raises(ParameterError, match=field):
@@ -183,10 +256,12 @@ def test_gait_ankle_servo_tracks_the_gait():
 
 @pytest.mark.parametrize("torque, sign", [(1.0, 1.0), (-1.0, -1.0)])
 def test_torque_ankle_dorsiflexes_with_positive_torque(torque, sign):
-    """ankle_mode torque: without gravity a positive ankle torque dorsiflexes (+), and is reported as effort."""
+    """ankle_mode torque: without gravity (knee muscles balanced) a positive ankle torque dorsiflexes (+), and is
+    reported as effort."""
     with LegSim(URDF, SimSettings(ankle_mode="torque", gravity_m_s2=0.0)) as sim:
         sim.reset(0.0, 0.2)
-        sim.set_pressures(300e3, 300e3)
+        balanced = antagonistic.inverse_pressures(0.0, float(fourbar.drive_angle(0.2)))
+        sim.set_pressures(balanced.p1_pa, balanced.p2_pa)
         sim.set_ankle_torque(torque)
         st = sim.step(20)
         assert sign * st.position_rad[4] > 1e-3
