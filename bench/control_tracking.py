@@ -5,7 +5,12 @@ cycles and prints hip and knee RMS and max |reference - actual| (deg) over every
 the fraction of cycles the muscles were saturated, and the pressure, contraction and knee ranges.
 
     .venv/bin/python bench/control_tracking.py --cycles 11 --cadence 105 --valves ideal
-    .venv/bin/python bench/control_tracking.py --cycles 11 --valves default --feedforward --set pid_controller.knee.ff_advance_s:=0.03
+    .venv/bin/python bench/control_tracking.py --cycles 11 --valves default --feedforward \
+        --set pid_controller.knee.kp:=500.0 --set pid_controller.knee.td_s:=0.1 --set pid_controller.knee.ti_s:=1.0 \
+        --set pid_controller.knee.n_filter:=10.0 --set pid_controller.knee.ff_advance_s:=0.015
+
+The executables run the installed package; to measure a checkout whose package is installed elsewhere,
+put the checkout first: ``PYTHONPATH=$PWD .venv/bin/python bench/control_tracking.py ...``.
 """
 from __future__ import annotations
 

@@ -32,7 +32,9 @@ gait_reference:
     limit_margin_deg: 1.0  # width of the smooth saturation band inside a violated limit (clip) [deg]
 
 pid_controller:
-  # standard-form PID per joint, tuned on the plant with ideal valves (docs/control.md)
+  # standard-form PID per joint, tuned on the plant with ideal valves (docs/control.md); these knee gains are
+  # unstable with pam_driver valves: default, which need knee.kp 500, ti_s 1.0, td_s 0.1, n_filter 10
+  # (and knee.ff_advance_s 0.015 with the feedforward)
   ros__parameters:
     feedforward: false  # add the leg's inverse-dynamics torque at the reference to the PID output
     antiwindup: back_calculation  # integrator anti-windup
@@ -46,14 +48,14 @@ pid_controller:
     hip.ff_advance_s: 0.0  # hip feedforward taken from the reference this far ahead (actuator lag) [s]
     hip.u_min_nm: -250.0  # hip torque demand lower limit [N m]
     hip.u_max_nm: 250.0  # hip torque demand upper limit [N m]
-    knee.kp: 300.0  # knee proportional gain Kp [N m/rad]
-    knee.ti_s: 1.0  # knee integral time Ti (0 = no integral) [s]
-    knee.td_s: 0.1  # knee derivative time Td [s]
-    knee.n_filter: 10.0  # knee derivative filter N (filter time Td/N)
+    knee.kp: 2500.0  # knee proportional gain Kp [N m/rad]
+    knee.ti_s: 0.3  # knee integral time Ti (0 = no integral) [s]
+    knee.td_s: 0.01  # knee derivative time Td [s]
+    knee.n_filter: 40.0  # knee derivative filter N (filter time Td/N)
     knee.tt_s: 0.0  # knee back-calculation tracking time Tt (0 = sqrt(Ti Td)) [s]
     knee.ff_advance_s: 0.0  # knee feedforward taken from the reference this far ahead (actuator lag) [s]
-    knee.u_min_nm: -50.0  # knee torque demand lower limit [N m]
-    knee.u_max_nm: 50.0  # knee torque demand upper limit [N m]
+    knee.u_min_nm: -150.0  # knee torque demand lower limit [N m]
+    knee.u_max_nm: 150.0  # knee torque demand upper limit [N m]
 
 pam_driver:
   # knee torque -> muscle pressures; valves: ideal | default (docs/control.md)

@@ -80,21 +80,21 @@
     <child link="sprocket"/>
     <origin xyz="0 0.03 0" rpy="0 0 0"/>
   </joint>
-  <!-- sprocket: radius 0.025 m, 0.0924806337 kg, on the drive shaft -->
+  <!-- sprocket: radius 0.075 m, 0.832325704 kg, on the drive shaft -->
   <link name="sprocket">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.0924806337"/>
-      <inertia ixx="1.47275409e-05" ixy="0" ixz="0" iyy="2.8900198e-05" iyz="0" izz="1.47275409e-05"/>
+      <mass value="0.832325704"/>
+      <inertia ixx="0.001172955" ixy="0" ixz="0" iyy="0.00234091604" iyz="0" izz="0.001172955"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.025" length="0.006"/></geometry>
+      <geometry><cylinder radius="0.075" length="0.006"/></geometry>
       <material name="sprocket"/>
     </visual>
     <collision>
       <origin xyz="0 0 0" rpy="1.57079633 0 0"/>
-      <geometry><cylinder radius="0.025" length="0.006"/></geometry>
+      <geometry><cylinder radius="0.075" length="0.006"/></geometry>
     </collision>
   </link>
   <joint name="fourbar_shank" type="revolute">

@@ -81,11 +81,15 @@ class PressureCommand(NamedTuple):
     torque_nm: float  #: drive torque the pressures achieve (static model)
 
 
-#: The knee's drive: two Festo DMSP-20 (L0 = 0.40 m) on a 25 mm sprocket, pre-contracted to 7 %,
+#: The knee's drive: two Festo DMSP-20 (L0 = 1.20 m) on a 75 mm sprocket, pre-contracted to 7 %,
 #: co-contracted at 300 kPa (half the maximum pressure: equal authority to raise and lower each side).
-#: Over the four-bar's drive range (0 .. 68.1 deg) the flexor contracts 7.0 .. 14.4 % and the
-#: extensor 7.0 .. -0.4 %, inside the DMSP-20's -4 .. 25 % (sizing: docs/models.md).
-DEFAULT_KNEE_JOINT = SprocketJoint(muscle=DMSP_20, radius_m=0.025, pre_contraction=0.07, base_pressure_pa=300e3)
+#: The muscles lie on the test-bed's fixed frame (off the swinging leg, whose model carries no muscle
+#: mass) and pull the sprocket through Bowden cables anchored on the frame and on the thigh, so the hip's
+#: motion does not change their lengths. r/L0 = 1/16 maps the four-bar's drive range (0 .. 68.1 deg) onto
+#: flexor 7.0 .. 14.4 % and extensor 7.0 .. -0.4 %, inside the DMSP-20's -4 .. 25 %; at a given r/L0 and e0
+#: the torque is r F, so three times the 0.40 m muscle on three times the 25 mm sprocket triples the knee
+#: torque at every angle (sizing: docs/models.md).
+DEFAULT_KNEE_JOINT = SprocketJoint(muscle=DMSP_20, radius_m=0.075, pre_contraction=0.07, base_pressure_pa=300e3)
 
 
 def contractions(theta_rad, joint: SprocketJoint = DEFAULT_KNEE_JOINT):

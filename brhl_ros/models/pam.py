@@ -392,14 +392,16 @@ def load_datasheet(size: str = "DMSP-20", path: str | Path | None = None) -> lis
 #: DMSP-20 geometry and limits (Festo datasheet: 20 mm inner diameter, 0-6 bar, max contraction about
 #: 25 %). theta0 = 25 deg: Chou-Hannaford's force at zero contraction, p pi D0^2/4 (3 cos^2 - 1)/sin^2,
 #: equals the datasheet's 1515 N at 600 kPa for theta0 = 25.2 deg, and 25 deg also gives the least fit
-#: RMS over an 18..35 deg scan (``brhl fit-pam --theta0-deg``). L0 = 0.40 m: the muscles lie along
-#: the 0.46 m thigh; with the sprocket radius it maps the contraction range onto the drive range
+#: RMS over an 18..35 deg scan (``brhl fit-pam --theta0-deg``). L0 = 1.20 m (the DMSP is cut to the
+#: ordered length, so L0 is a design choice; the force law and its fit depend on the contraction, not
+#: on L0): the knee's muscles stand on the test-bed's fixed frame and pull the sprocket through Bowden
+#: cables; with the sprocket radius L0 maps the contraction range onto the drive range
 #: (antagonistic.DEFAULT_KNEE_JOINT). Wall thickness 2 mm is a nominal value (not in the datasheet):
 #: only thickness x modulus enters the force, and the fit identifies that product.
 DMSP_20_GEOMETRY = PamParams(
     D0_m=0.020,
     theta0_rad=math.radians(25.0),
-    L0_m=0.40,
+    L0_m=1.20,
     k0=1.0,
     k1=1.0,
     wall_thickness_m=0.002,

@@ -46,10 +46,10 @@ def test_icr_plot_writes_png(tmp_path, capsys):
 
 
 def test_knee_capacity_reports_swing_margin(capsys):
-    """knee-capacity tabulates the knee range and the smallest capacity/demand ratio over Winter's swing (1.61)."""
+    """knee-capacity tabulates the knee range and the smallest capacity/demand ratio over Winter's swing (4.82)."""
     assert main(["knee-capacity", "--step-deg", "15"]) == 0
     out = capsys.readouterr().out
-    assert "smallest capacity/demand over the swing: 1.61" in out
+    assert "smallest capacity/demand over the swing: 4.82" in out
     rows = [line.split() for line in out.splitlines() if re.match(r"\s+\d+\.\d\s", line)]
     assert [float(r[0]) for r in rows] == [0.0, 15.0, 30.0, 45.0, 60.0, 75.0]
     assert all(float(r[5]) > 0.0 and float(r[6]) > 0.0 for r in rows)

@@ -15,7 +15,7 @@ Q_LO, Q_HI = fourbar.drive_angle_range()
 
 
 def test_contractions_hand_values():
-    """e1 = e0 + r theta/L0 and e2 = e0 - r theta/L0 (r = 25 mm, L0 = 0.4 m, e0 = 0.07)."""
+    """e1 = e0 + r theta/L0 and e2 = e0 - r theta/L0 (r = 75 mm, L0 = 1.2 m, e0 = 0.07)."""
     np.testing.assert_allclose(ag.contractions(1.0), (0.07 + 0.0625, 0.07 - 0.0625), rtol=1e-14)
     e1, e2 = ag.contractions(np.array([0.0, 0.5]))
     np.testing.assert_allclose(e1, [0.07, 0.10125])
@@ -25,7 +25,7 @@ def test_contractions_hand_values():
 def test_torque_is_radius_times_force_difference():
     """T = r (F1 - F2) with the muscles' static forces at their contractions."""
     e1, e2 = ag.contractions(0.6)
-    expect = 0.025 * (pam.force(450e3, e1, J.muscle) - pam.force(150e3, e2, J.muscle))
+    expect = 0.075 * (pam.force(450e3, e1, J.muscle) - pam.force(150e3, e2, J.muscle))
     np.testing.assert_allclose(ag.joint_torque(450e3, 150e3, 0.6, 0.0), expect, rtol=1e-14)
 
 
@@ -33,8 +33,8 @@ def test_friction_enters_through_contraction_rates():
     """Flexing, the flexor shortens (loses F_f) and the extensor lengthens (gains F_f): T drops by 2 r F_f."""
     joint = dataclasses.replace(J, muscle=dataclasses.replace(J.muscle, friction_n=10.0))
     static = ag.joint_torque(400e3, 200e3, 0.6, 0.0, joint)
-    np.testing.assert_allclose(ag.joint_torque(400e3, 200e3, 0.6, 1.0, joint), static - 2 * 0.025 * 10.0, rtol=1e-12)
-    np.testing.assert_allclose(ag.joint_torque(400e3, 200e3, 0.6, -1.0, joint), static + 2 * 0.025 * 10.0, rtol=1e-12)
+    np.testing.assert_allclose(ag.joint_torque(400e3, 200e3, 0.6, 1.0, joint), static - 2 * 0.075 * 10.0, rtol=1e-12)
+    np.testing.assert_allclose(ag.joint_torque(400e3, 200e3, 0.6, -1.0, joint), static + 2 * 0.075 * 10.0, rtol=1e-12)
 
 
 @pytest.mark.parametrize("theta", np.linspace(Q_LO, Q_HI, 6))
@@ -116,24 +116,33 @@ def _winter_swing():
 
 
 def test_sizing_covers_winter_swing_with_margin():
-    """Along Winter's swing the knee torque capacity exceeds 1.5 times the demand in its direction."""
+    """Along Winter's swing the knee torque capacity exceeds 4.5 times the demand in its direction."""
     knee, demand = _winter_swing()
     assert 19.0 < demand.max() < 20.0  # the ~20 N m late-swing flexor moment
     flex, ext = ag.knee_torque_limits(fourbar.drive_angle(knee))
     capacity = np.where(demand > 0, flex, ext)
-    assert np.min(capacity / np.abs(demand)) > 1.5
+    assert np.min(capacity / np.abs(demand)) > 4.5
 
 
 def test_capacity_over_full_drive_range():
-    """Over the whole drive range flexion >= 9.5 N m and extension >= 25 N m at the knee, >= 18 N m both
-    ways up to 25 deg of flexion, and more than the 20 N m late-swing flexor moment near extension."""
+    """Over the whole drive range flexion >= 29 N m and extension >= 77 N m at the knee, >= 54 N m both
+    ways up to 25 deg of flexion, and more than 4.5 times the 20 N m late-swing flexor moment near extension."""
     q = np.linspace(Q_LO, Q_HI, 200)
     flex, ext = ag.knee_torque_limits(q)
-    assert flex.min() > 9.5 and ext.min() > 25.0
+    assert flex.min() > 29.0 and ext.min() > 77.0
     low = fourbar.knee_angle(q) <= math.radians(25.0)
-    assert flex[low].min() > 18.0 and ext[low].min() > 18.0
+    assert flex[low].min() > 54.0 and ext[low].min() > 54.0
     near = fourbar.knee_angle(q) <= math.radians(5.0)
-    assert flex[near].min() > 1.5 * 20.0
+    assert flex[near].min() > 4.5 * 20.0
+
+
+def test_capacity_scales_with_muscle_length_and_sprocket():
+    """At the same r/L0 and e0 the contractions are the same and the torque is r F: the 1.20 m muscles on the
+    75 mm sprocket give exactly three times the knee torque of 0.40 m muscles on a 25 mm sprocket at every angle."""
+    half = dataclasses.replace(J, muscle=dataclasses.replace(J.muscle, L0_m=0.40), radius_m=0.025)
+    q = np.linspace(Q_LO, Q_HI, 50)
+    np.testing.assert_allclose(ag.contractions(q, half), ag.contractions(q, J), rtol=1e-14)
+    np.testing.assert_allclose(ag.knee_torque_limits(q, J), 3.0 * np.asarray(ag.knee_torque_limits(q, half)), rtol=1e-12)
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -1,5 +1,5 @@
 """The real executables (plant, gait_reference, pid_controller, pam_driver), each its own process, in lockstep:
-the loop tracks Winter's gait to the targets and every cycle is answered once."""
+the PID-only loop tracks Winter's gait to the targets and every cycle is answered once."""
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 
@@ -23,7 +23,7 @@ def loop_run():
     ex.add_node(probe.node)
     procs = start_loop({
         "plant": {"duration_s": CYCLES * CYCLE_S, "autostart": False},
-        "pid_controller": {"feedforward": True},
+        "pid_controller": {"feedforward": False},
         "pam_driver": {"valves": "ideal"},
     })
     try:
@@ -49,11 +49,12 @@ def test_process_loop_lockstep(loop_run):
     probe = loop_run[0]
     states, commands = probe.state_stamps, probe.command_stamps
     assert len(states) >= CYCLES * CYCLE_S / 0.005
-    assert answered_once(states, commands)
+    assert answered_once(states, commands), (
+        f"{len(states)} states ({states[:2]}..{states[-2:]}), {len(commands)} commands ({commands[:2]}..{commands[-2:]})")
 
 
 def test_process_loop_tracking_targets(loop_run):
-    """Ideal valves with feedforward: RMS <= 0.5 deg hip, <= 1.0 deg knee, max <= 2 deg, after the first cycle."""
+    """PID only (config/brhl.yaml's gains), ideal valves: RMS <= 0.5 deg hip, <= 1.0 deg knee, max <= 2 deg, after the first cycle."""
     m = loop_run[0].tracking(CYCLE_S)
     assert m["samples"] > 400
     assert m["hip_rms_deg"] <= 0.5 and m["knee_rms_deg"] <= 1.0

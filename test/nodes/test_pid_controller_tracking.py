@@ -1,11 +1,13 @@
-"""Closed loop in one process (plant, gait_reference, pid_controller, pam_driver on one executor):
-Winter's gait at 105 steps/min with ideal valves is tracked, every cycle answered once, actuators in range."""
+"""Closed loop in one process (plant, gait_reference, pid_controller, pam_driver on one executor, the controller
+with config/brhl.yaml's gains): Winter's gait at 105 steps/min with ideal valves is tracked, every cycle answered
+once, actuators in range."""
 import math
 
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
+from brhl_ros.config import load_experiment
 from brhl_ros.models.antagonistic import DEFAULT_KNEE_JOINT
 from brhl_ros.models.gait import cycle_time_s
 from brhl_ros.models.leg import REFERENCE_LEG
@@ -13,6 +15,7 @@ from brhl_ros.nodes.gait_reference import GaitReferenceNode
 from brhl_ros.nodes.pam_driver import PamDriverNode
 from brhl_ros.nodes.pid_controller import PidControllerNode
 from brhl_ros.nodes.plant import PlantNode
+from brhl_ros.resources import share_file
 
 from control_loop_helpers import LoopProbe, answered_once, spin_until, start_when_matched
 
@@ -20,11 +23,17 @@ CYCLES = 3
 CYCLE_S = cycle_time_s(105.0)
 
 
+def _controller_params(feedforward: bool) -> list:
+    """The experiment file's pid_controller parameters (the tuned gains), with ``feedforward`` set."""
+    values = dict(load_experiment(share_file("config", "brhl.yaml"))["pid_controller"], feedforward=feedforward)
+    return [Parameter(name, value=value) for name, value in values.items()]
+
+
 def _run(context, feedforward: bool):
     plant = PlantNode(context=context, parameter_overrides=[
         Parameter("duration_s", value=CYCLES * CYCLE_S), Parameter("autostart", value=False)])
     nodes = [plant, GaitReferenceNode(context=context),
-             PidControllerNode(context=context, parameter_overrides=[Parameter("feedforward", value=feedforward)]),
+             PidControllerNode(context=context, parameter_overrides=_controller_params(feedforward)),
              PamDriverNode(context=context, parameter_overrides=[Parameter("valves", value="ideal")])]
     probe = LoopProbe(context=context)
     ex = SingleThreadedExecutor(context=context)
@@ -65,11 +74,11 @@ def test_tracking_every_cycle_answered_once(pid_only):
 
 
 def test_tracking_pid_only_ideal_valves(pid_only):
-    """PID only, ideal valves: hip RMS <= 0.5 deg and max <= 2 deg; knee RMS <= 1.5, max <= 4 (measured 1.40, 3.66)."""
+    """PID only, ideal valves: RMS <= 0.5 deg hip, <= 1.0 deg knee, max <= 2 deg both (measured 0.29/0.86, 0.42/1.32 over 10 cycles)."""
     m = pid_only.tracking(CYCLE_S)
     assert m["samples"] > 400
     assert m["hip_rms_deg"] <= 0.5 and m["hip_max_deg"] <= 2.0
-    assert m["knee_rms_deg"] <= 1.5 and m["knee_max_deg"] <= 4.0
+    assert m["knee_rms_deg"] <= 1.0 and m["knee_max_deg"] <= 2.0
 
 
 def test_tracking_actuators_stay_in_range(pid_only):
