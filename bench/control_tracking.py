@@ -41,7 +41,7 @@ def main() -> int:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
-    from control_loop_helpers import LoopProbe, start_loop, start_when_matched, stop_loop
+    from control_loop_helpers import IDEAL_VALVES_PID, LoopProbe, start_loop, start_when_matched, stop_loop
 
     cycle_s = cycle_time_s(args.cadence)
     overrides = {
@@ -63,7 +63,8 @@ def main() -> int:
     ex = SingleThreadedExecutor()
     ex.add_node(probe.node)
     t0 = time.monotonic()
-    procs = start_loop(overrides)
+    # the ideal-valve runs take the source's setting (its gains) laid over the default experiment
+    procs = start_loop(overrides, IDEAL_VALVES_PID if args.valves == "ideal" else ("brhl.yaml",))
     try:
         if not start_when_matched(probe, ex):
             raise SystemExit("the loop's graph did not match within 60 s")

@@ -104,12 +104,15 @@ def main() -> int:
                         help="a pid_controller parameter, e.g. derivative_on:=measurement or hip.kp:=6000.0")
     args = parser.parse_args()
 
-    from brhl_ros.config import load_experiment
+    from brhl_ros.config import load_layers
     from brhl_ros.models import antagonistic
     from brhl_ros.nodes.pid_controller import gains_from_params
     from brhl_ros.resources import share_file
 
-    config = load_experiment(share_file("config", "brhl.yaml"))
+    files = [share_file("config", "brhl.yaml")]
+    if args.valves == "ideal":  # the source's setting and its gains
+        files.append(share_file("config", "ideal_valves_pid.yaml"))
+    config = load_layers(*files)
     values = dict(config["pid_controller"])
     lead = config["pam_driver"]["valve_lead"] if args.lead is None else args.lead
     if args.knee:

@@ -116,6 +116,15 @@ def load_experiment(path: str | Path) -> dict[str, dict[str, Any]]:
     return parse_experiment(text, str(path))
 
 
+def load_layers(*paths: str | Path) -> dict[str, dict[str, Any]]:
+    """Each file validated, then laid over the ones before it, node by node and key by key."""
+    merged: dict[str, dict[str, Any]] = {}
+    for path in paths:
+        for node, values in load_experiment(path).items():
+            merged.setdefault(node, {}).update(values)
+    return merged
+
+
 def _nest(flat: Mapping[str, Any]) -> dict[str, Any]:
     nested: dict[str, Any] = {}
     for key, value in flat.items():

@@ -1,6 +1,7 @@
 # The default experiment: parameters of every node of the loop, as ROS 2 parameter files have them
 # (load one node's part with `--ros-args --params-file config/brhl.yaml`).
-# `brhl run` reads this file, refuses unknown keys and out-of-range values, and starts each node with it.
+# `brhl run` reads this file, refuses unknown keys and out-of-range values, and starts each node with it;
+# `brhl run --config FILE` lays FILE over it (FILE need only hold what it changes).
 
 plant:
   # the PyBullet leg: torque hip, PAM-driven four-bar knee (docs/plant.md)
@@ -32,11 +33,10 @@ gait_reference:
     limit_margin_deg: 1.0  # width of the smooth saturation band inside a violated limit (clip) [deg]
 
 pid_controller:
-  # standard-form PID per joint, tuned on the plant with ideal valves (docs/control.md); these knee gains are
-  # unstable with pam_driver valves: default, which need knee.kp 500, ti_s 1.0, td_s 0.1, n_filter 10
-  # (and knee.ff_advance_s 0.015 with the feedforward)
+  # standard-form PID per joint, tuned for the default valves (dead time + lag) with the feedforward
+  # (docs/control.md); the source's setting, ideal valves and the PID alone, is config/ideal_valves_pid.yaml
   ros__parameters:
-    feedforward: false  # add the leg's inverse-dynamics torque at the reference to the PID output
+    feedforward: true  # add the leg's inverse-dynamics torque at the reference to the PID output
     antiwindup: back_calculation  # integrator anti-windup
     derivative_on: error  # derivative of the error or of the measurement
     period_s: 0.005  # control period, used as dt of the first cycle [s]
@@ -48,19 +48,19 @@ pid_controller:
     hip.ff_advance_s: 0.0  # hip feedforward taken from the reference this far ahead (actuator lag) [s]
     hip.u_min_nm: -250.0  # hip torque demand lower limit [N m]
     hip.u_max_nm: 250.0  # hip torque demand upper limit [N m]
-    knee.kp: 2500.0  # knee proportional gain Kp [N m/rad]
-    knee.ti_s: 0.3  # knee integral time Ti (0 = no integral) [s]
-    knee.td_s: 0.01  # knee derivative time Td [s]
-    knee.n_filter: 40.0  # knee derivative filter N (filter time Td/N)
+    knee.kp: 500.0  # knee proportional gain Kp [N m/rad]
+    knee.ti_s: 1.0  # knee integral time Ti (0 = no integral) [s]
+    knee.td_s: 0.1  # knee derivative time Td [s]
+    knee.n_filter: 10.0  # knee derivative filter N (filter time Td/N)
     knee.tt_s: 0.0  # knee back-calculation tracking time Tt (0 = sqrt(Ti Td)) [s]
-    knee.ff_advance_s: 0.0  # knee feedforward taken from the reference this far ahead (actuator lag) [s]
+    knee.ff_advance_s: 0.015  # knee feedforward taken from the reference this far ahead (valve lag) [s]
     knee.u_min_nm: -150.0  # knee torque demand lower limit [N m]
     knee.u_max_nm: 150.0  # knee torque demand upper limit [N m]
 
 pam_driver:
   # knee torque -> muscle pressures; valves: ideal | default (docs/control.md)
   ros__parameters:
-    valves: ideal  # valve model: ideal (no dynamics) or default (dead time + lag)
+    valves: default  # valve model: ideal (no dynamics) or default (dead time + lag)
     dead_time_s: 0.0075  # valve dead time [s]
     tau_inflate_s: 0.04  # pressure time constant while filling [s]
     tau_deflate_s: 0.055  # pressure time constant while venting [s]

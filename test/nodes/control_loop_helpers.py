@@ -131,23 +131,29 @@ class LoopProbe:
         }
 
 
-def loop_node_args(values: dict) -> list[str]:
-    """``--ros-args`` with the package's config file and ``-p`` overrides for one node."""
+def loop_node_args(values: dict, experiment: tuple = ("brhl.yaml",)) -> list[str]:
+    """``--ros-args`` with the package's experiment files (later ones win) and ``-p`` overrides for one node."""
     from brhl_ros.resources import share_file
 
-    args = ["--ros-args", "--params-file", str(share_file("config", "brhl.yaml"))]
+    args = ["--ros-args"]
+    for name in experiment:
+        args += ["--params-file", str(share_file("config", name))]
     for name, value in values.items():
         text = ("true" if value else "false") if isinstance(value, bool) else str(value)
         args += ["-p", f"{name}:={text}"]
     return args
 
 
-def start_loop(overrides: dict) -> list:
+#: The source's setting laid over the default experiment: ideal valves, the PID alone and its gains.
+IDEAL_VALVES_PID = ("brhl.yaml", "ideal_valves_pid.yaml")
+
+
+def start_loop(overrides: dict, experiment: tuple = ("brhl.yaml",)) -> list:
     """Start the loop's four executables (this environment, so this test's ROS domain); return the Popens."""
     bindir = _Path(_sys.executable).parent
     procs = []
     for exe in LOOP_EXECUTABLES:
-        cmd = [str(bindir / exe)] + loop_node_args(overrides.get(exe, {}))
+        cmd = [str(bindir / exe)] + loop_node_args(overrides.get(exe, {}), experiment)
         procs.append(_subprocess.Popen(cmd, env=dict(_os.environ), stdout=_subprocess.PIPE, stderr=_subprocess.STDOUT))
     return procs
 

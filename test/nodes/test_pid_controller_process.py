@@ -5,7 +5,7 @@ from rclpy.executors import SingleThreadedExecutor
 
 from brhl_ros.models.gait import cycle_time_s
 
-from control_loop_helpers import LoopProbe, answered_once, spin_until, start_loop, start_when_matched, stop_loop
+from control_loop_helpers import IDEAL_VALVES_PID, LoopProbe, answered_once, spin_until, start_loop, start_when_matched, stop_loop
 
 CYCLES = 3
 CYCLE_S = cycle_time_s(105.0)
@@ -25,7 +25,7 @@ def loop_run():
         "plant": {"duration_s": CYCLES * CYCLE_S, "autostart": False},
         "pid_controller": {"feedforward": False},
         "pam_driver": {"valves": "ideal"},
-    })
+    }, IDEAL_VALVES_PID)
     try:
         assert start_when_matched(probe, ex, timeout_s=60.0), "the loop's graph did not match"
         spin_until(ex, lambda: procs[-1].poll() is not None, timeout_s=120.0)
@@ -54,7 +54,7 @@ def test_process_loop_lockstep(loop_run):
 
 
 def test_process_loop_tracking_targets(loop_run):
-    """PID only (config/brhl.yaml's gains), ideal valves: RMS <= 0.5 deg hip, <= 1.0 deg knee, max <= 2 deg, after the first cycle."""
+    """PID only (config/ideal_valves_pid.yaml's gains), ideal valves: RMS <= 0.5 deg hip, <= 1.0 deg knee, max <= 2 deg, after the first cycle."""
     m = loop_run[0].tracking(CYCLE_S)
     assert m["samples"] > 400
     assert m["hip_rms_deg"] <= 0.5 and m["knee_rms_deg"] <= 1.0

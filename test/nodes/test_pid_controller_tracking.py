@@ -7,7 +7,7 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
-from brhl_ros.config import load_experiment
+from brhl_ros.config import load_layers
 from brhl_ros.models.antagonistic import DEFAULT_KNEE_JOINT
 from brhl_ros.models.gait import cycle_time_s
 from brhl_ros.models.leg import REFERENCE_LEG
@@ -24,8 +24,9 @@ CYCLE_S = cycle_time_s(105.0)
 
 
 def _controller_params(feedforward: bool) -> list:
-    """The experiment file's pid_controller parameters (the tuned gains), with ``feedforward`` set."""
-    values = dict(load_experiment(share_file("config", "brhl.yaml"))["pid_controller"], feedforward=feedforward)
+    """The ideal-valve experiment's pid_controller parameters (the tuned gains), with ``feedforward`` set."""
+    experiment = load_layers(share_file("config", "brhl.yaml"), share_file("config", "ideal_valves_pid.yaml"))
+    values = dict(experiment["pid_controller"], feedforward=feedforward)
     return [Parameter(name, value=value) for name, value in values.items()]
 
 
