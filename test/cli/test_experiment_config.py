@@ -57,3 +57,24 @@ def test_missing_file_is_named(tmp_path):
     """A configuration path that does not exist is refused naming it."""
     with pytest.raises(ConfigError, match="no such configuration file"):
         load_experiment(tmp_path / "nope.yaml")
+
+
+def test_an_overlay_changes_only_what_it_holds(tmp_path):
+    """load_layers lays a partial file over the default experiment, key by key."""
+    from brhl_ros.config import load_layers
+
+    overlay = tmp_path / "mine.yaml"
+    overlay.write_text("pid_controller:\n  ros__parameters:\n    knee:\n      kp: 350.0\n")
+    base = load_experiment(share_file("config", "brhl.yaml"))
+    merged = load_layers(share_file("config", "brhl.yaml"), overlay)
+    assert merged["pid_controller"]["knee.kp"] == 350.0
+    assert merged["pid_controller"]["hip.kp"] == base["pid_controller"]["hip.kp"]
+    assert merged["plant"] == base["plant"]
+
+
+def test_the_source_setting_file_is_ideal_valves_and_pid_only():
+    """config/ideal_valves_pid.yaml switches the valves to ideal and the feedforward off."""
+    from brhl_ros.config import load_layers
+
+    merged = load_layers(share_file("config", "brhl.yaml"), share_file("config", "ideal_valves_pid.yaml"))
+    assert merged["pam_driver"]["valves"] == "ideal" and merged["pid_controller"]["feedforward"] is False
