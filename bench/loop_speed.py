@@ -71,7 +71,10 @@ def _relay(index: int, hops: int, cycles: int, executor_kind: str) -> None:
         time.sleep(1.0)  # graph seen: let every pair finish matching before the token starts
         pub.publish(msg)
     try:
-        executor.spin_until_future_complete(finished)
+        # with a timeout: rclpy's EventsExecutor, spun without one, never runs a callback whose
+        # message arrives after the spin started
+        while not finished.done():
+            executor.spin_until_future_complete(finished, timeout_sec=0.5)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
 
@@ -127,8 +130,10 @@ def loop_speed(cycles: int, valves: str) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         result = run_experiment(RunOptions(cycles=cycles, valves=valves, out=Path(tmp) / "run", progress=False))
         loop = result.summary["loop"]
+        cycles = max(loop["cycles"], 1)
+        cpu_us = {name: 1e6 * s / cycles for name, s in loop.get("cpu_s_per_node", {}).items()}
         return {"cycle_ms": loop["cycle_time_ms"], "real_time_factor": loop["real_time_factor"],
-                "cycles": loop["cycles"], "tracking": result.summary["tracking"]}
+                "cycles": loop["cycles"], "cpu_us_per_cycle": cpu_us, "tracking": result.summary["tracking"]}
 
 
 def main() -> int:
@@ -152,11 +157,15 @@ def main() -> int:
     ratio = loop["cycle_ms"] / floor_ms
     result = {"floor_cycle_ms": floor_ms, "floor_real_time_factor": 5.0 / floor_ms, "loop_cycle_ms": loop["cycle_ms"],
               "loop_real_time_factor": loop["real_time_factor"], "ratio_loop_to_floor": ratio,
-              "loop_cycles": loop["cycles"], "floor_executor": args.executor, "cpus": os.cpu_count()}
+              "loop_cycles": loop["cycles"], "loop_cpu_us_per_cycle": loop["cpu_us_per_cycle"],
+              "floor_executor": args.executor, "cpus": os.cpu_count()}
     print(f"relay floor ({HOPS} hops + recorder-like spy): {floor_ms:.3f} ms/cycle "
           f"(real-time factor {5.0 / floor_ms:.2f} at 200 Hz)")
     print(f"brhl loop (lockstep, 200 Hz control, 1 ms physics, recorder on): {loop['cycle_ms']:.3f} ms/cycle, "
           f"real-time factor {loop['real_time_factor']:.2f}")
+    cpu = loop["cpu_us_per_cycle"]
+    print("CPU per cycle (us): " + ", ".join(f"{name} {us:.0f}" for name, us in sorted(cpu.items(), key=lambda kv: -kv[1]))
+          + f"; total {sum(cpu.values()):.0f}")
     print(f"ratio loop / floor: {ratio:.2f}")
     if args.json:
         args.json.write_text(json.dumps(result, indent=2) + "\n")

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import topics as T
-from ..config import load_experiment, write_params_file
+from ..config import load_layers, write_params_file
 from ..errors import BrhlError, ConfigError
 from ..isolation import apply_isolation, claim_domain, isolated_env
 from ..resources import share_file
@@ -64,6 +64,7 @@ class RunOptions:
     cadence: float | None = None
     mode: str | None = None
     valves: str | None = None
+    feedforward: bool | None = None
     out: Path | None = None
     gui: bool = False
     domain_id: int | None = None
@@ -89,9 +90,11 @@ class RunResult:
 
 def build_config(options: RunOptions) -> tuple[dict[str, dict[str, Any]], str]:
     """The validated configuration with the command line's choices applied, and its source name."""
-    source = str(options.config) if options.config else str(share_file("config", "brhl.yaml"))
-    config = load_experiment(source)
+    base = share_file("config", "brhl.yaml")
+    layers = (base, options.config) if options.config else (base,)  # --config need only hold what it changes
+    config = load_layers(*layers)
     config = {node: dict(config.get(node, {})) for node in NODES}
+    source = " + ".join(map(str, layers))
     if options.cycles < 1:
         raise ConfigError(f"--cycles ({options.cycles}) must be >= 1")
     cadence = options.cadence if options.cadence is not None else config["gait_reference"].get("cadence_steps_per_min", DEFAULT_CADENCE)
@@ -108,6 +111,8 @@ def build_config(options: RunOptions) -> tuple[dict[str, dict[str, Any]], str]:
         config["plant"]["mode"] = options.mode
     if options.valves is not None:
         config["pam_driver"]["valves"] = options.valves
+    if options.feedforward is not None:
+        config["pid_controller"]["feedforward"] = options.feedforward
     if options.gui:
         config["plant"]["gui"] = True
     config["plant"]["command_timeout_s"] = min(float(config["plant"].get("command_timeout_s", 1.0)), options.stall_timeout_s)
@@ -149,44 +154,96 @@ class _Progress:
 
 
 class _Watcher:
-    """brhl's own node: sees the graph, starts the plant, follows the clock and the loop's stamps."""
+    """brhl's own node: sees the graph, starts the plant, follows the clock and the loop's stamps.
+
+    Its four subscriptions (/clock, /gait/reference, /tracking_error, /pam/pressures) are
+    best-effort, keep-last 1 and never executed: reading ``clock_ns``, ``stamps`` or ``error_rad``
+    takes the newest message of each: no callback here per cycle, and no acknowledgements for the
+    publishers (docs/performance.md).
+    """
 
     def __init__(self, context):
         import rclpy
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rclpy.node import Node
+        from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Empty, Float64MultiArray
 
-        self.node = rclpy.create_node("brhl_run", context=context, start_parameter_services=False)
-        self.clock_ns = -1
-        self.stamps: dict[str, int] = {topic: -1 for topic, _ in STALL_CHAIN}
-        self.error_rad = (0.0, 0.0)
+        class _PassiveNode(Node):
+            """A node whose subscriptions the executor never waits on (they are taken on demand)."""
+
+            @property
+            def subscriptions(self):
+                return iter(())
+
+        self.node = _PassiveNode("brhl_run", context=context, start_parameter_services=False)
+        self._clock_ns = -1
+        self._stamps: dict[str, int] = {topic: -1 for topic, _ in STALL_CHAIN}
+        self._error_rad = (0.0, 0.0)
         self.have_error = False
-        qos = T.loop_qos()
-        self.node.create_subscription(Clock, T.CLOCK, self._on_clock, T.clock_qos())
-        self.node.create_subscription(JointState, T.GAIT_REFERENCE, self._on_reference, qos)
-        self.node.create_subscription(JointState, T.TRACKING_ERROR, self._on_error, qos)
-        self.node.create_subscription(Float64MultiArray, T.PAM_PRESSURES, self._on_pressures, qos)
+        latest = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                            durability=DurabilityPolicy.VOLATILE)
+
+        def passive(cls, topic):
+            return self.node.create_subscription(cls, topic, _never_executed, latest)
+
+        self._subs = (
+            (passive(Clock, T.CLOCK), self._on_clock),
+            (passive(JointState, T.GAIT_REFERENCE), self._on_reference),
+            (passive(JointState, T.TRACKING_ERROR), self._on_error),
+            (passive(Float64MultiArray, T.PAM_PRESSURES), self._on_pressures),
+        )
         start_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._start_pub = self.node.create_publisher(Empty, T.START, start_qos)
         self._empty = Empty
 
+    def take(self) -> None:
+        """Take the newest message of every subscription (the older ones are already overwritten)."""
+        for sub, handler in self._subs:
+            newest = None
+            with sub.handle:
+                while True:
+                    taken = sub.handle.take_message(sub.msg_type, False)
+                    if taken is None:
+                        break
+                    newest = taken[0]
+            if newest is not None:
+                handler(newest)
+
+    @property
+    def clock_ns(self) -> int:
+        """Newest /clock time seen (ns), -1 before the first."""
+        self.take()
+        return self._clock_ns
+
+    @property
+    def stamps(self) -> dict[str, int]:
+        """Newest stamp seen on each topic of STALL_CHAIN (ns), -1 before the first."""
+        self.take()
+        return self._stamps
+
+    @property
+    def error_rad(self) -> tuple[float, float]:
+        """Newest tracking error (hip, knee) in rad."""
+        self.take()
+        return self._error_rad
+
     def _on_clock(self, msg) -> None:
-        self.clock_ns = T.stamp_to_ns(msg.clock)
+        self._clock_ns = T.stamp_to_ns(msg.clock)
 
     def _on_reference(self, msg) -> None:
-        self.stamps[T.GAIT_REFERENCE] = max(self.stamps[T.GAIT_REFERENCE], T.stamp_to_ns(msg.header.stamp))
+        self._stamps[T.GAIT_REFERENCE] = max(self._stamps[T.GAIT_REFERENCE], T.stamp_to_ns(msg.header.stamp))
 
     def _on_error(self, msg) -> None:
-        self.stamps[T.TRACKING_ERROR] = T.stamp_to_ns(msg.header.stamp)
+        self._stamps[T.TRACKING_ERROR] = T.stamp_to_ns(msg.header.stamp)
         if len(msg.position) >= 2:
-            self.error_rad = (msg.position[0], msg.position[1])
+            self._error_rad = (msg.position[0], msg.position[1])
             self.have_error = True
 
     def _on_pressures(self, msg) -> None:
-        if msg.data:
-            self.stamps[T.PAM_PRESSURES] = int(msg.data[0])
+        if len(msg.data):
+            self._stamps[T.PAM_PRESSURES] = int(msg.data[0])
 
     def missing_endpoints(self) -> list[str]:
         """What the graph still lacks: 'topic: publisher <node>' / 'topic: subscriber <node>'."""
@@ -202,10 +259,15 @@ class _Watcher:
         self._start_pub.publish(self._empty())
 
     def silent_node(self) -> str:
+        self.take()
         for topic, node in STALL_CHAIN:
-            if self.stamps[topic] < self.clock_ns:
+            if self._stamps[topic] < self._clock_ns:
                 return node
         return "plant"
+
+
+def _never_executed(_msg) -> None:  # pragma: no cover - the watcher's subscriptions are taken, not executed
+    raise AssertionError("a passive subscription of brhl run was executed")
 
 
 def run_experiment(options: RunOptions) -> RunResult:
@@ -373,6 +435,7 @@ def _parse_set(values: list[str]) -> dict[str, dict[str, Any]]:
 def _cmd_run(args: argparse.Namespace) -> int:
     options = RunOptions(
         config=args.config, cycles=args.cycles, cadence=args.cadence, mode=args.mode, valves=args.valves,
+        feedforward=None if args.feedforward is None else args.feedforward == "on",
         out=args.out, gui=args.gui, domain_id=args.domain_id, network=args.network,
         extra=_parse_set(args.set),
     )
@@ -407,12 +470,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def register(sub) -> None:
     """Add ``brhl run``."""
     p = sub.add_parser("run", help="run an experiment: start the loop, record, plot, summarise",
-                       description=__doc__.split("\n\n")[0])
-    p.add_argument("--config", type=Path, help="experiment parameter file (default: share/brhl_ros/config/brhl.yaml)")
+                       description="Run an experiment: start the loop's nodes, record every topic, then plot and summarise.")
+    p.add_argument("--config", type=Path, help="parameter file laid over the default experiment "
+                   "(share/brhl_ros/config/brhl.yaml); e.g. config/ideal_valves_pid.yaml")
     p.add_argument("--cycles", type=int, default=10, help="gait cycles to run (default 10)")
     p.add_argument("--cadence", type=float, help="steps per minute, 95-125 (default from the configuration, 105)")
     p.add_argument("--mode", choices=("lockstep", "realtime"), help="plant stepping (default lockstep)")
-    p.add_argument("--valves", choices=("ideal", "default"), help="valve dynamics (default: default)")
+    p.add_argument("--valves", choices=("ideal", "default"), help="valve dynamics: ideal (none) or default (dead time and lag); default from the configuration")
+    p.add_argument("--feedforward", choices=("on", "off"),
+                   help="the controller's inverse-dynamics feedforward (default from the configuration)")
     p.add_argument("--out", type=Path, help="results directory (default runs/<timestamp>)")
     p.add_argument("--gui", action="store_true", help="show the PyBullet window")
     p.add_argument("--domain-id", type=int, help="ROS domain id (default: a free one)")

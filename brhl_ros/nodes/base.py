@@ -191,6 +191,10 @@ def declare_params(
     return params
 
 
+#: How often :func:`run_node` looks at a node's ``done`` flag (s).
+DONE_POLL_S = 0.1
+
+
 def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
     """Run one node until it finishes, is interrupted, or fails; return the process exit code.
 
@@ -198,10 +202,15 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     ``node.done`` (bool) to end the spin itself (the plant does when its run is complete or a
     lockstep deadline passes), and may define ``close()`` for clean-up that must run on every way
     out (the recorder closes its bag there). A :class:`BrhlError` prints as one line on stderr.
+
+    The executor spins inside its own loop (no return to Python between callbacks) and looks at
+    ``done`` every :data:`DONE_POLL_S`; a node that also completes ``node.done_future`` (an
+    ``rclpy.task.Future``) when it sets ``done`` ends the spin at once.
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
+    from rclpy.task import Future
 
     rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.ALL)
     node = None
@@ -210,8 +219,9 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         node = factory()
         executor = make_executor()
         executor.add_node(node)
+        stop = getattr(node, "done_future", None) or Future()
         while rclpy.ok() and not getattr(node, "done", False):
-            executor.spin_once(timeout_sec=0.1)
+            executor.spin_until_future_complete(stop, timeout_sec=DONE_POLL_S)
         code = int(getattr(node, "exit_code", 0) or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         code = int(getattr(node, "exit_code", 0) or 0) if node is not None else 0

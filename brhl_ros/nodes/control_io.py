@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from ..errors import MessageError
+from ..errors import MessageError, ParameterError
 from ..topics import stamp_to_ns
 
 
@@ -95,12 +95,23 @@ class JointStateReader:
         return eff
 
 
-def new_joint_state(names: Sequence[str]):
-    """A reusable sensor_msgs/JointState with ``names`` set (fill stamp and arrays, then publish)."""
+def new_joint_state(names: Sequence[str], fields: Sequence[str] = ()):
+    """A reusable sensor_msgs/JointState with ``names`` set (fill stamp and arrays, then publish).
+
+    Each of ``fields`` (``"position"``, ``"velocity"``, ``"effort"``) gets a zeroed ``array('d')``
+    of one element per name, to be rewritten in place every cycle: publishing copies an array's
+    buffer at once, where a newly assigned list is checked and converted element by element.
+    """
+    import array
+
     from sensor_msgs.msg import JointState
 
     msg = JointState()
     msg.name = list(names)
+    for f in fields:
+        if f not in ("position", "velocity", "effort"):
+            raise ParameterError(f"JointState field ({f!r}) must be position, velocity or effort")
+        setattr(msg, f, array.array("d", bytes(8 * len(names))))
     return msg
 
 

@@ -52,7 +52,7 @@ class GaitReferenceNode(Node):
         self.params = declare_params(self, PARAMS, on_change=self._on_change)
         self._configure(self.params.values)
         self._pub = self.create_publisher(JointState, topics.GAIT_REFERENCE, topics.loop_qos())
-        self._msg = new_joint_state(topics.REFERENCE_JOINTS)
+        self._msg = new_joint_state(topics.REFERENCE_JOINTS, ("position", "velocity"))
         self._next_k = None  # index of the next sample to publish
         self.create_subscription(Clock, topics.CLOCK, self._on_clock, topics.clock_qos())
 
@@ -79,12 +79,13 @@ class GaitReferenceNode(Node):
         last = (t_ns // period) + topics.REFERENCE_LOOKAHEAD
         k = self._next_k
         model, msg_out, pub = self.model, self._msg, self._pub
+        pos, vel = msg_out.position, msg_out.velocity  # rewritten in place
         while k <= last:
             s_ns = k * period
             q, qd, _ = model.sample(s_ns * 1e-9)
             set_stamp(msg_out, s_ns)
-            msg_out.position = q
-            msg_out.velocity = qd
+            pos[0], pos[1], pos[2] = q
+            vel[0], vel[1], vel[2] = qd
             pub.publish(msg_out)
             k += 1
         self._next_k = k

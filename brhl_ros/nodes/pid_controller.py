@@ -192,8 +192,11 @@ class PidControllerNode(Node):
         self._last_ns: int | None = None
         self._state_reader = JointStateReader(topics.JOINT_STATES, JOINTS, velocity=True)
         self._ref_reader = JointStateReader(topics.GAIT_REFERENCE, topics.REFERENCE_JOINTS, velocity=True)
-        self._cmd = new_joint_state(JOINTS)
-        self._err = new_joint_state(JOINTS)
+        # published in place: arrays assigned once, their elements rewritten every cycle
+        self._cmd = new_joint_state(JOINTS, ("position", "effort"))
+        self._err = new_joint_state(JOINTS, ("position", "velocity"))
+        self._cmd_pos, self._cmd_eff = self._cmd.position, self._cmd.effort
+        self._err_pos, self._err_vel = self._err.position, self._err.velocity
         self.rejected = 0
         self.answered = 0
         qos = topics.loop_qos()
@@ -289,13 +292,15 @@ class PidControllerNode(Node):
         u_knee = self._pid_knee.update(rp[1], pos[1], dt_s, ff_knee)
         cmd = self._cmd
         set_stamp(cmd, stamp_ns)
-        cmd.position = [rp[0], rp[1]]
-        cmd.effort = [u_hip, u_knee]
+        p, e = self._cmd_pos, self._cmd_eff
+        p[0], p[1] = rp[0], rp[1]
+        e[0], e[1] = u_hip, u_knee
         self._cmd_pub.publish(cmd)
         err = self._err
         set_stamp(err, stamp_ns)
-        err.position = [rp[0] - pos[0], rp[1] - pos[1]]
-        err.velocity = [rv[0] - vel[0], rv[1] - vel[1]]
+        p, v = self._err_pos, self._err_vel
+        p[0], p[1] = rp[0] - pos[0], rp[1] - pos[1]
+        v[0], v[1] = rv[0] - vel[0], rv[1] - vel[1]
         self._err_pub.publish(err)
         self.answered += 1
 

@@ -25,12 +25,12 @@ Start: ``autostart`` (the command topics have a publisher and /joint_states a su
 """
 from __future__ import annotations
 
-import array
 import sys
 import time
 from typing import Any, Mapping
 
 from rclpy.node import Node
+from rclpy.task import Future
 
 from .. import topics
 from ..errors import BrhlError, LockstepTimeout, MessageError
@@ -134,6 +134,8 @@ class PlantNode(Node):
         v = self.params.values
         self.exit_code = 0
         self.done = False
+        #: completed when ``done`` is set, so that run_node's spin ends at once
+        self.done_future = Future()
         self.late_commands = 0
         self.rejected = 0
         self.cycles = 0
@@ -169,11 +171,7 @@ class PlantNode(Node):
         self._pam_pub = self.create_publisher(Float64MultiArray, topics.PAM_STATE, qos)
         self._closure_pub = self.create_publisher(Float64MultiArray, topics.FOURBAR_CLOSURE, qos)
         self._clock_msg = Clock()
-        self._js_msg = new_joint_state(topics.JOINT_STATE_NAMES)
-        n = len(topics.JOINT_STATE_NAMES)
-        self._js_msg.position = array.array("d", [0.0] * n)
-        self._js_msg.velocity = array.array("d", [0.0] * n)
-        self._js_msg.effort = array.array("d", [0.0] * n)
+        self._js_msg = new_joint_state(topics.JOINT_STATE_NAMES, ("position", "velocity", "effort"))
         self._pam_msg = topics.make_layout_msg(topics.PAM_STATE_LABELS, (0.0,) * len(topics.PAM_STATE_LABELS))
         self._closure_msg = topics.make_layout_msg(topics.FOURBAR_CLOSURE_LABELS, (0.0, 0.0))
         self._hip_sub = self.create_subscription(Float64MultiArray, topics.HIP_TORQUE, self._on_hip, qos)
@@ -243,6 +241,8 @@ class PlantNode(Node):
     def _finish(self) -> None:
         self._running = False
         self.done = True
+        if not self.done_future.done():
+            self.done_future.set_result(True)
         st = self.sim.state
         self.get_logger().info(
             f"run complete: {self.cycles} cycles, t = {st.time_ns * 1e-9:.3f} s, "
@@ -260,6 +260,8 @@ class PlantNode(Node):
         self._running = False
         self.exit_code = code
         self.done = True
+        if not self.done_future.done():
+            self.done_future.set_result(False)
 
     def close(self) -> None:
         """Report the late-command count (realtime) and release the physics engine."""

@@ -102,6 +102,7 @@ class Recorder(Node):
         self._gaps: list[int] = []
         self._takers: list[tuple] = []  # (channel id, subscription), in channel order
         self._sim = bool(self.get_parameter("use_sim_time").value)
+        self._drop_time_source_subscription()
         self._clock_sub = None
         self._clock_marks: list[tuple[int, int]] = [(0, 0)]  # (published system ns, sim ns) of /clock
         self._taken: list[tuple] = []  # (source ns, received ns, channel, data) not yet written
@@ -118,6 +119,15 @@ class Recorder(Node):
         """Subscriptions the executor waits on: not the recording ones, which the poll timer drains."""
         polled = self._polled
         return (s for s in self._subscriptions if s not in polled)
+
+    def _drop_time_source_subscription(self) -> None:
+        """Under ``use_sim_time`` rclpy's time source subscribes /clock and runs a callback for every
+        message: remove that subscription (with it and run_node's spin: the recorder's CPU per loop
+        cycle went from 444 to 342 us, docs/performance.md). :meth:`_take_clock` sets the node's
+        ROS clock from the polled /clock instead (the timers run on the steady clock either way)."""
+        for sub in list(self._subscriptions):
+            if sub.topic_name == T.CLOCK and sub not in self._polled:
+                self.destroy_subscription(sub)
 
     def _poll_subscription(self, name: str, cls, qos):
         """A raw subscription drained by the poll timer, without QoS-event handlers: each handler is
@@ -179,14 +189,19 @@ class Recorder(Node):
         if sub is None:
             return
         marks = self._clock_marks
+        newest = None
         with sub.handle:
             while True:
                 taken = sub.handle.take_message(sub.msg_type, True)
                 if taken is None:
                     break
                 data, info = taken
-                stamp = deserialize_message(data, sub.msg_type).clock
-                marks.append((info["source_timestamp"], stamp.sec * 1_000_000_000 + stamp.nanosec))
+                newest = deserialize_message(data, sub.msg_type).clock
+                marks.append((info["source_timestamp"], newest.sec * 1_000_000_000 + newest.nanosec))
+        if newest is not None:  # the node's ROS clock follows /clock, as rclpy's time source would drive it
+            from rclpy.time import Time
+
+            self.get_clock().set_ros_time_override(Time.from_msg(newest))
 
     def _take(self) -> None:
         """Take every queued message of every recording subscription (counting sequence gaps)."""
