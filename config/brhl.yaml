@@ -21,6 +21,10 @@ plant:
     erp: 1.0  # error reduction per step of the loop closure and joint limits
     constraint_max_force_n: 100000.0  # force bound of the loop-closure constraint [N]
     drive_damping_nm_s: 0.0  # viscous damping on the drive shaft (0 = none) [N m s/rad]
+    bumper_engage_rad: 0.008726646259971648  # knee angle where the extension bumper engages (0.5 deg) [rad]
+    bumper_stiffness_nm_rad: 50000.0  # stiffness of the knee's extension bumper [N m/rad]
+    bumper_damping_nm_s: 100.0  # damping of the knee's extension bumper [N m s/rad]
+    split_drive_torque: true  # drive torque over fourbar_drive and fourbar_shank: no load on the cut joint
     gui: false  # open PyBullet's window (for a person watching)
 
 gait_reference:

@@ -53,6 +53,8 @@ STALL_CHAIN = ((T.GAIT_REFERENCE, "gait_reference"), (T.TRACKING_ERROR, "pid_con
 DEFAULT_CADENCE = 105.0
 #: The plant's exit code when a lockstep command did not come in time.
 PLANT_TIMEOUT_EXIT = 3
+#: How long the plant may take to exit after its last cycle (it waits for its messages' delivery).
+PLANT_EXIT_GRACE_S = 5.0
 
 
 @dataclass
@@ -288,6 +290,7 @@ def run_experiment(options: RunOptions) -> RunResult:
     cadence = config["gait_reference"]["cadence_steps_per_min"]
     cycle_s = 120.0 / cadence
     duration_s = config["plant"]["duration_s"]
+    end_ns = int(round(duration_s * 1e9)) - int(round(config["plant"].get("period_s", 0.005) * 0.5e9))
     progress = _Progress(sys.stdout.isatty() if options.progress is None else options.progress, duration_s)
 
     import rclpy
@@ -304,6 +307,7 @@ def run_experiment(options: RunOptions) -> RunResult:
     interrupted: str | None = None
     cpu_at_start: dict[str, float | None] = {}
     cpu_now: dict[str, float | None] = {}
+    last_cycle_wall: float | None = None
     t_start = time.monotonic()
     t_first = None
     try:
@@ -366,6 +370,12 @@ def run_experiment(options: RunOptions) -> RunResult:
                     cpu_now[name] = child.cpu_time_s() or cpu_now[name]
             if watcher.clock_ns != last_clock:
                 last_clock, last_advance = watcher.clock_ns, now
+                if last_clock >= end_ns and last_cycle_wall is None:
+                    last_cycle_wall = now
+            elif last_clock >= end_ns:  # the run is complete: the plant delivers its last messages and exits
+                if now - last_advance > PLANT_EXIT_GRACE_S:
+                    failure = f"node plant did not exit within {PLANT_EXIT_GRACE_S:.0f} s of the end of its run"
+                    break
             elif now - last_advance > options.stall_timeout_s and config["plant"].get("mode", "lockstep") == "lockstep":
                 silent = watcher.silent_node()
                 failure = f"node {silent} stopped answering: no progress for {options.stall_timeout_s:.1f} s at t = {max(last_clock, 0) / 1e9:.3f} s"
@@ -376,7 +386,9 @@ def run_experiment(options: RunOptions) -> RunResult:
         failure = str(exc)
     finally:
         progress.end()
-        wall_s = time.monotonic() - (t_first or t_start)
+        # wall time of the cycles themselves: up to the last one when the run completed
+        t_end = last_cycle_wall if (failure is None and interrupted is None and last_cycle_wall) else time.monotonic()
+        wall_s = t_end - (t_first or t_start)
         sim_s = max(watcher.clock_ns, 0) / 1e9 if watcher else 0.0
         for name, child in group.children.items():
             cpu_now[name] = child.cpu_time_s() or cpu_now.get(name)

@@ -207,20 +207,34 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     ``done`` every :data:`DONE_POLL_S`; a node that also completes ``node.done_future`` (an
     ``rclpy.task.Future``) when it sets ``done`` ends the spin at once.
     """
+    import signal
+
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.signals import SignalHandlerOptions
     from rclpy.task import Future
 
-    rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.ALL)
+    # SIGINT/SIGTERM end the spin but leave the context alive, so that what was published is
+    # delivered (see _deliver_published) before the node goes.
+    rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.NO)
+    stopping: list[int] = []
+    wake = Future()
+
+    def _on_signal(signum, _frame) -> None:
+        stopping.append(signum)
+        if not wake.done():
+            wake.set_result(signum)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, _on_signal)
     node = None
     code = 0
     try:
         node = factory()
         executor = make_executor()
         executor.add_node(node)
-        stop = getattr(node, "done_future", None) or Future()
-        while rclpy.ok() and not getattr(node, "done", False):
+        stop = getattr(node, "done_future", None) or wake
+        while rclpy.ok() and not getattr(node, "done", False) and not stopping:
             executor.spin_until_future_complete(stop, timeout_sec=DONE_POLL_S)
         code = int(getattr(node, "exit_code", 0) or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -238,10 +252,31 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
                 except BrhlError as exc:
                     print(f"{node.get_name()}: error: {exc}", file=sys.stderr, flush=True)
                     code = code or 2
+            _deliver_published(node)
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
     return code
+
+
+def _deliver_published(node, timeout_s: float = 1.0) -> None:
+    """Wait (up to ``timeout_s`` in all) until every reliable subscriber has acknowledged what the
+    node published: a process that exits right after its last message would otherwise take the
+    samples still in flight with it, and the recorder would miss the end of the run. (A keep-last
+    reader may never acknowledge every sample; the wait then ends at the timeout.)"""
+    import time
+
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + timeout_s
+    for publisher in list(node.publishers):
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return
+        try:
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))
+        except Exception:  # a context already shut down: nothing more can be delivered
+            return
 
 
 def make_executor(context=None):

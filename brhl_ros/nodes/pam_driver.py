@@ -31,7 +31,7 @@ from .control_io import JointStateReader
 _DEFAULT_VALVE = ValveParams()
 
 PARAMS = (
-    ParamSpec("valves", "ideal", "valve model: ideal (no dynamics) or default (dead time + lag)", choices=VALVE_MODES),
+    ParamSpec("valves", "default", "valve model: ideal (no dynamics) or default (dead time + lag)", choices=VALVE_MODES),
     ParamSpec("dead_time_s", _DEFAULT_VALVE.dead_time_s, "valve dead time", "s", min=0.0, max=0.5),
     ParamSpec("tau_inflate_s", _DEFAULT_VALVE.tau_inflate_s, "pressure time constant while filling", "s", min=1e-4, max=5.0),
     ParamSpec("tau_deflate_s", _DEFAULT_VALVE.tau_deflate_s, "pressure time constant while venting", "s", min=1e-4, max=5.0),

@@ -35,10 +35,11 @@ from .control_io import JointStateReader, new_joint_state, set_stamp
 
 JOINTS = topics.CONTROLLED_JOINTS  # (hip, knee)
 
-#: Default gains, tuned against the plant with ideal valves (docs/control.md).
+#: Default gains: those of the default experiment (config/brhl.yaml: default valves, feedforward on;
+#: docs/control.md). The source's ideal-valve, PID-only gains are in config/ideal_valves_pid.yaml.
 DEFAULT_GAINS = {
     "hip": dict(kp=8000.0, ti_s=0.2, td_s=0.02, u_lim=250.0, ff_advance_s=0.0),
-    "knee": dict(kp=300.0, ti_s=1.0, td_s=0.1, u_lim=50.0, ff_advance_s=0.0),
+    "knee": dict(kp=500.0, ti_s=1.0, td_s=0.1, u_lim=150.0, ff_advance_s=0.015),
 }
 
 
@@ -59,7 +60,7 @@ def _joint_specs(joint: str) -> tuple[ParamSpec, ...]:
 
 
 PARAMS = (
-    ParamSpec("feedforward", False, "add the leg's inverse-dynamics torque at the reference to the PID output"),
+    ParamSpec("feedforward", True, "add the leg's inverse-dynamics torque at the reference to the PID output"),
     ParamSpec("antiwindup", "back_calculation", "integrator anti-windup", choices=ANTIWINDUP_MODES),
     ParamSpec("derivative_on", "error", "derivative of the error or of the measurement", choices=DERIVATIVE_MODES),
     ParamSpec("period_s", 0.005, "control period, used as dt of the first cycle", "s", min=1e-4, max=0.1),

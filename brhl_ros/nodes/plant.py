@@ -37,7 +37,7 @@ from ..errors import BrhlError, LockstepTimeout, MessageError
 from ..models import gait
 from ..models.antagonistic import DEFAULT_KNEE_JOINT
 from ..models.leg import REFERENCE_LEG
-from ..sim.leg_sim import ANKLE_MODES, LegSim, SimSettings
+from ..sim.leg_sim import ANKLE_MODES, BUMPER_ENGAGE_MAX_RAD, LegSim, SimSettings
 from .base import ParamSpec, declare_params, run_node
 from .control_io import new_joint_state, set_stamp
 
@@ -53,6 +53,8 @@ AUTOSTART_SETTLE_S = 0.5
 #: the plant's publishers only after the first send.
 START_RESEND_S = 0.5
 _LEG = REFERENCE_LEG
+
+_SIM = SimSettings()  # the simulation defaults the parameters below start from
 
 PARAMS = (
     ParamSpec("mode", "lockstep", "lockstep (the plant is the clock) or realtime (wall clock)", choices=MODES,
@@ -87,6 +89,16 @@ PARAMS = (
               read_only=True),
     ParamSpec("drive_damping_nm_s", 0.0, "viscous damping on the drive shaft (0 = none)", "N m s/rad",
               min=0.0, max=100.0, read_only=True),
+    ParamSpec("bumper_engage_rad", _SIM.bumper_engage_rad, "knee angle where the extension bumper engages", "rad",
+              min=0.0, max=BUMPER_ENGAGE_MAX_RAD, read_only=True),
+    ParamSpec("bumper_stiffness_nm_rad", _SIM.bumper_stiffness_nm_rad,
+              "stiffness of the knee's extension bumper (0 = none: the URDF limit only)", "N m/rad",
+              min=0.0, max=1e7, read_only=True),
+    ParamSpec("bumper_damping_nm_s", _SIM.bumper_damping_nm_s, "damping of the knee's extension bumper", "N m s/rad",
+              min=0.0, max=1e5, read_only=True),
+    ParamSpec("split_drive_torque", _SIM.split_drive_torque,
+              "apply the drive torque over fourbar_drive and fourbar_shank so the cut joint carries no load",
+              read_only=True),
     ParamSpec("gui", False, "open PyBullet's window (for a person watching)", read_only=True),
     ParamSpec("urdf_path", "", "URDF of the leg (empty: the package's urdf/brhl_leg.urdf)", read_only=True),
 )
@@ -114,6 +126,8 @@ def sim_settings(values: Mapping[str, Any]) -> SimSettings:
         inner_iterations=values["inner_iterations"], erp=values["erp"],
         constraint_max_force_n=values["constraint_max_force_n"], ankle_mode=values["ankle_mode"],
         drive_damping_nm_s=values["drive_damping_nm_s"], gui=values["gui"],
+        bumper_engage_rad=values["bumper_engage_rad"], bumper_stiffness_nm_rad=values["bumper_stiffness_nm_rad"],
+        bumper_damping_nm_s=values["bumper_damping_nm_s"], split_drive_torque=values["split_drive_torque"],
     )
 
 

@@ -78,3 +78,18 @@ def test_the_source_setting_file_is_ideal_valves_and_pid_only():
 
     merged = load_layers(share_file("config", "brhl.yaml"), share_file("config", "ideal_valves_pid.yaml"))
     assert merged["pam_driver"]["valves"] == "ideal" and merged["pid_controller"]["feedforward"] is False
+
+
+@pytest.mark.parametrize("node", ["plant", "gait_reference", "pid_controller", "pam_driver", "recorder"])
+def test_node_defaults_are_the_default_experiment(node):
+    """A node started without a parameter file runs the default experiment's values."""
+    from brhl_ros.config import node_specs
+
+    config = load_experiment(share_file("config", "brhl.yaml"))[node]
+    specs = {s.name: s for s in node_specs(node)[0]}
+    differing = {k: (v, specs[k].default) for k, v in config.items()
+                 if k in specs and not (v == specs[k].default or
+                                        (isinstance(v, float) and v == pytest.approx(specs[k].default, rel=1e-8)))}
+    # the recorder records the loop's topics in an experiment, everything when started alone
+    allowed = {"recorder": {"topics"}}.get(node, set())
+    assert set(differing) <= allowed, differing

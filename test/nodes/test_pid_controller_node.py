@@ -26,7 +26,10 @@ def rig(rclpy_context):
     from rclpy.node import Node
     from sensor_msgs.msg import JointState
 
-    node = PidControllerNode(context=rclpy_context)
+    from rclpy.parameter import Parameter
+
+    # the plain standard-form PID (the source's law): these checks walk its arithmetic by hand
+    node = PidControllerNode(context=rclpy_context, parameter_overrides=[Parameter("feedforward", value=False)])
     probe = Node("pid_probe", context=rclpy_context)
     cmds, errs = [], []
     probe.create_subscription(JointState, topics.JOINT_COMMANDS, cmds.append, topics.loop_qos())
@@ -142,7 +145,7 @@ def test_pid_controller_rejects_malformed_reference(rig):
 
 
 @pytest.mark.parametrize("name, value, word", [
-    ("knee.u_min_nm", 500.0, "u_min (500.0) must be < u_max (50.0)"),
+    ("knee.u_min_nm", 500.0, "u_min (500.0) must be < u_max (150.0)"),
     ("hip.kp", -5.0, "value: -5.0"),  # rclpy's descriptor range check words it
     ("knee.td_s", "fast", "STRING"),
     ("antiwindup", "maybe", "antiwindup ('maybe') must be one of"),

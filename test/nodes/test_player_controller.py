@@ -28,6 +28,10 @@ CYCLES = 120
 PERIOD_NS = 5_000_000
 
 
+#: the standard-form PID alone (the source's law), as recorded and as replayed
+PID_ONLY = [Parameter("feedforward", value=False)]
+
+
 def spin_until(executor, condition, timeout_s=20.0):
     deadline = time.monotonic() + timeout_s
     while not condition():
@@ -66,7 +70,7 @@ def test_replayed_states_and_references_reproduce_the_torque_demands(rclpy_conte
     source = Node("run_source", context=ctx)
     state_pub = source.create_publisher(JointState, T.JOINT_STATES, T.loop_qos())
     ref_pub = source.create_publisher(JointState, T.GAIT_REFERENCE, T.loop_qos())
-    controller = pid_module.PidControllerNode(context=ctx)
+    controller = pid_module.PidControllerNode(context=ctx, parameter_overrides=PID_ONLY)
     rec = Recorder(context=ctx, parameter_overrides=[
         Parameter("bag_dir", value=str(tmp_path / "run")), Parameter("discovery_period_s", value=0.05),
         Parameter("topics", Parameter.Type.STRING_ARRAY, rec_topics)])
@@ -98,7 +102,7 @@ def test_replayed_states_and_references_reproduce_the_torque_demands(rclpy_conte
         ex.remove_node(node)
         node.destroy_node()
 
-    fresh = pid_module.PidControllerNode(context=ctx)
+    fresh = pid_module.PidControllerNode(context=ctx, parameter_overrides=PID_ONLY)
     rec2 = Recorder(context=ctx, parameter_overrides=[
         Parameter("bag_dir", value=str(tmp_path / "replay")), Parameter("discovery_period_s", value=0.05),
         Parameter("topics", Parameter.Type.STRING_ARRAY, [T.JOINT_COMMANDS])])
