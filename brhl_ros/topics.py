@@ -76,6 +76,27 @@ def loop_qos():
     )
 
 
+#: History every loop publisher keeps for subscribers that match late (a recorder): 5 s at 200 Hz.
+LOOP_PUBLISHER_HISTORY = 1000
+
+
+def loop_publisher_qos():
+    """QoS of every loop publisher: reliable, transient local, keep-last LOOP_PUBLISHER_HISTORY.
+
+    Volatile subscribers (the loop's nodes) are served as by a volatile publisher. A recorder mirrors
+    the publishers' durability (as rosbag2 does), so if its subscription matches a little after the
+    first cycle, it still receives the cycles it missed and the bag starts at t = 0.
+    """
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=LOOP_PUBLISHER_HISTORY,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
+
+
 def clock_qos():
     """QoS of /clock as rclpy's time source subscribes to it (reliable keep-last 1 is compatible)."""
     from rclpy.qos import QoSProfile, ReliabilityPolicy

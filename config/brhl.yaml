@@ -25,6 +25,7 @@ plant:
     bumper_stiffness_nm_rad: 50000.0  # stiffness of the knee's extension bumper [N m/rad]
     bumper_damping_nm_s: 100.0  # damping of the knee's extension bumper [N m s/rad]
     split_drive_torque: true  # drive torque over fourbar_drive and fourbar_shank: no load on the cut joint
+    exit_when_done: true  # exit after duration_s (brhl run sets false and stops the plant after the recorder)
     gui: false  # open PyBullet's window (for a person watching)
 
 gait_reference:

@@ -31,7 +31,7 @@ from ..isolation import apply_isolation, claim_domain, isolated_env
 from ..resources import share_file
 from .processes import ProcessGroup, describe_exit, find_executable
 
-#: Start order; the recorder is stopped last so that its bag holds everything.
+#: Start order (the recorder first, so that it subscribes before anything is published).
 NODES = ("recorder", "gait_reference", "pid_controller", "pam_driver", "plant")
 
 #: Who must publish and who must subscribe each loop topic before the first cycle.
@@ -53,8 +53,8 @@ STALL_CHAIN = ((T.GAIT_REFERENCE, "gait_reference"), (T.TRACKING_ERROR, "pid_con
 DEFAULT_CADENCE = 105.0
 #: The plant's exit code when a lockstep command did not come in time.
 PLANT_TIMEOUT_EXIT = 3
-#: How long the plant may take to exit after its last cycle (it waits for its messages' delivery).
-PLANT_EXIT_GRACE_S = 5.0
+#: Wall time between the last cycle and stopping the nodes: the last answers reach the recorder.
+END_SETTLE_S = 0.5
 
 
 @dataclass
@@ -108,6 +108,7 @@ def build_config(options: RunOptions) -> tuple[dict[str, dict[str, Any]], str]:
     # whole control periods covering the whole gait cycles asked for
     config["plant"]["duration_s"] = round(math.ceil(options.cycles * cycle_s / period_s - 1e-9) * period_s, 9)
     config["plant"]["autostart"] = False
+    config["plant"]["exit_when_done"] = False  # stopped after the recorder (see run_experiment)
     config["plant"]["cadence_steps_per_min"] = float(cadence)
     if options.mode is not None:
         config["plant"]["mode"] = options.mode
@@ -358,9 +359,8 @@ def run_experiment(options: RunOptions) -> RunResult:
             if stop_requested:
                 interrupted = stop_requested[0]
                 break
-            plant = group.children["plant"]
-            if plant.poll() == 0:
-                break
+            if last_cycle_wall is not None and now - last_cycle_wall > END_SETTLE_S:
+                break  # the last cycle's messages are with the recorder: the run is complete
             failure = check_children()
             if failure:
                 break
@@ -372,10 +372,8 @@ def run_experiment(options: RunOptions) -> RunResult:
                 last_clock, last_advance = watcher.clock_ns, now
                 if last_clock >= end_ns and last_cycle_wall is None:
                     last_cycle_wall = now
-            elif last_clock >= end_ns:  # the run is complete: the plant delivers its last messages and exits
-                if now - last_advance > PLANT_EXIT_GRACE_S:
-                    failure = f"node plant did not exit within {PLANT_EXIT_GRACE_S:.0f} s of the end of its run"
-                    break
+            elif last_clock >= end_ns:  # the run is complete: the last answers are on their way
+                pass
             elif now - last_advance > options.stall_timeout_s and config["plant"].get("mode", "lockstep") == "lockstep":
                 silent = watcher.silent_node()
                 failure = f"node {silent} stopped answering: no progress for {options.stall_timeout_s:.1f} s at t = {max(last_clock, 0) / 1e9:.3f} s"
@@ -393,9 +391,11 @@ def run_experiment(options: RunOptions) -> RunResult:
         for name, child in group.children.items():
             cpu_now[name] = child.cpu_time_s() or cpu_now.get(name)
         cpu_s = {n: cpu_now[n] - cpu_at_start[n] for n in cpu_now if cpu_now.get(n) is not None and cpu_at_start.get(n) is not None}
-        if failure is None and interrupted is None:
-            time.sleep(0.3)  # the recorder takes the plant's last messages
-        group.stop_all(last=("recorder",))
+        # The recorder goes first, while every publisher still exists: a subscriber cannot take a
+        # message once its publisher's process has gone (shared-memory delivery), so stopping the
+        # nodes first could cut the end off the bag.
+        group.stop(["recorder"])
+        group.stop_all()
         if watcher is not None:
             watcher.node.destroy_node()
         rclpy.shutdown(context=context)

@@ -51,7 +51,7 @@ class GaitReferenceNode(Node):
 
         self.params = declare_params(self, PARAMS, on_change=self._on_change)
         self._configure(self.params.values)
-        self._pub = self.create_publisher(JointState, topics.GAIT_REFERENCE, topics.loop_qos())
+        self._pub = self.create_publisher(JointState, topics.GAIT_REFERENCE, topics.loop_publisher_qos())
         self._msg = new_joint_state(topics.REFERENCE_JOINTS, ("position", "velocity"))
         self._next_k = None  # index of the next sample to publish
         self.create_subscription(Clock, topics.CLOCK, self._on_clock, topics.clock_qos())

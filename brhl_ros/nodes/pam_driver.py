@@ -81,8 +81,8 @@ class PamDriverNode(Node):
         self.rejected = 0
         self.answered = 0
         qos = topics.loop_qos()
-        self._hip_pub = self.create_publisher(Float64MultiArray, topics.HIP_TORQUE, qos)
-        self._pam_pub = self.create_publisher(Float64MultiArray, topics.PAM_PRESSURES, qos)
+        self._hip_pub = self.create_publisher(Float64MultiArray, topics.HIP_TORQUE, topics.loop_publisher_qos())
+        self._pam_pub = self.create_publisher(Float64MultiArray, topics.PAM_PRESSURES, topics.loop_publisher_qos())
         self._hip_msg = topics.make_layout_msg(topics.HIP_TORQUE_LABELS, (0.0, 0.0))
         self._pam_msg = topics.make_layout_msg(topics.PAM_PRESSURE_LABELS, (0.0,) * len(topics.PAM_PRESSURE_LABELS))
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos)

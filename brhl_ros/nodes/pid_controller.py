@@ -201,8 +201,8 @@ class PidControllerNode(Node):
         self.rejected = 0
         self.answered = 0
         qos = topics.loop_qos()
-        self._cmd_pub = self.create_publisher(JointState, topics.JOINT_COMMANDS, qos)
-        self._err_pub = self.create_publisher(JointState, topics.TRACKING_ERROR, qos)
+        self._cmd_pub = self.create_publisher(JointState, topics.JOINT_COMMANDS, topics.loop_publisher_qos())
+        self._err_pub = self.create_publisher(JointState, topics.TRACKING_ERROR, topics.loop_publisher_qos())
         self.create_subscription(JointState, topics.GAIT_REFERENCE, self._on_reference, qos)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos)
 

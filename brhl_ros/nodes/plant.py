@@ -99,6 +99,9 @@ PARAMS = (
     ParamSpec("split_drive_torque", _SIM.split_drive_torque,
               "apply the drive torque over fourbar_drive and fourbar_shank so the cut joint carries no load",
               read_only=True),
+    ParamSpec("exit_when_done", True,
+              "exit after duration_s (false: stay idle until stopped, so that a recorder takes the last "
+              "messages while their publisher still exists)", read_only=True),
     ParamSpec("gui", False, "open PyBullet's window (for a person watching)", read_only=True),
     ParamSpec("urdf_path", "", "URDF of the leg (empty: the package's urdf/brhl_leg.urdf)", read_only=True),
 )
@@ -180,10 +183,10 @@ class PlantNode(Node):
         self._pam_stamp = -1
 
         qos = topics.loop_qos()
-        self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.clock_qos())
-        self._js_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos)
-        self._pam_pub = self.create_publisher(Float64MultiArray, topics.PAM_STATE, qos)
-        self._closure_pub = self.create_publisher(Float64MultiArray, topics.FOURBAR_CLOSURE, qos)
+        self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.loop_publisher_qos())
+        self._js_pub = self.create_publisher(JointState, topics.JOINT_STATES, topics.loop_publisher_qos())
+        self._pam_pub = self.create_publisher(Float64MultiArray, topics.PAM_STATE, topics.loop_publisher_qos())
+        self._closure_pub = self.create_publisher(Float64MultiArray, topics.FOURBAR_CLOSURE, topics.loop_publisher_qos())
         self._clock_msg = Clock()
         self._js_msg = new_joint_state(topics.JOINT_STATE_NAMES, ("position", "velocity", "effort"))
         self._pam_msg = topics.make_layout_msg(topics.PAM_STATE_LABELS, (0.0,) * len(topics.PAM_STATE_LABELS))
@@ -254,9 +257,10 @@ class PlantNode(Node):
 
     def _finish(self) -> None:
         self._running = False
-        self.done = True
-        if not self.done_future.done():
-            self.done_future.set_result(True)
+        if self.params.values["exit_when_done"]:
+            self.done = True
+            if not self.done_future.done():
+                self.done_future.set_result(True)
         st = self.sim.state
         self.get_logger().info(
             f"run complete: {self.cycles} cycles, t = {st.time_ns * 1e-9:.3f} s, "
