@@ -29,6 +29,23 @@ def _pyplot():
     return plt
 
 
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _decorate(ax, ylabel: str, xlabel: str | None = "time [s]") -> None:
+    ax.set_ylabel(ylabel)
+    if xlabel:
+        ax.set_xlabel(xlabel)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3)
+
+
 def plot_tracking(run: RunData, path: Path, summary: Mapping[str, Any] | None = None) -> Path | None:
     """Reference vs actual angle and tracking error for hip and knee."""
     js, ref = run.joint_states, run.reference
@@ -59,10 +76,7 @@ def plot_tracking(run: RunData, path: Path, summary: Mapping[str, Any] | None = 
                          f"(cycles 2-{tracking.get('cycles_evaluated', 0) + 1})", fontsize=9)
         if tracking.get("window_s"):
             ax.axvspan(tracking["window_s"][0], tracking["window_s"][1], color="0.9", zorder=0)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_pressures(run: RunData, path: Path) -> Path | None:
@@ -76,21 +90,13 @@ def plot_pressures(run: RunData, path: Path) -> Path | None:
         for side, color in (("flexor", "C0"), ("extensor", "C1")):
             ax_p.plot(t, v[f"{side}_setpoint_pa"] * 1e-3, color=color, ls="--", lw=0.9, label=f"{side} set point")
             ax_p.plot(t, v[f"{side}_pressure_pa"] * 1e-3, color=color, lw=1.0, label=f"{side} actual")
-    ax_p.set_ylabel("pressure [kPa]")
-    ax_p.legend(loc="upper right", fontsize=8, ncol=2)
-    ax_p.grid(alpha=0.3)
+    _decorate(ax_p, "pressure [kPa]", None)
     if run.pam_state is not None:
         v, t = run.pam_state.values, run.pam_state.stamp_s
         ax_f.plot(t, v["flexor_force_n"], "C0", lw=1.0, label="flexor")
         ax_f.plot(t, v["extensor_force_n"], "C1", lw=1.0, label="extensor")
-    ax_f.set_ylabel("muscle force [N]")
-    ax_f.set_xlabel("time [s]")
-    ax_f.legend(loc="upper right", fontsize=8)
-    ax_f.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    _decorate(ax_f, "muscle force [N]")
+    return _save(fig, path)
 
 
 def plot_knee_torque(run: RunData, path: Path) -> Path | None:
@@ -103,14 +109,8 @@ def plot_knee_torque(run: RunData, path: Path) -> Path | None:
         ax.plot(run.commands.stamp_s, run.commands.effort[T.KNEE], "k--", lw=0.9, label="demand")
     if run.pam_state is not None:
         ax.plot(run.pam_state.stamp_s, run.pam_state.values["knee_torque_nm"], "C2", lw=1.0, label="delivered by the muscles")
-    ax.set_ylabel("knee torque [N m] (+ flexion)")
-    ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right", fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    _decorate(ax, "knee torque [N m] (+ flexion)")
+    return _save(fig, path)
 
 
 def plot_icr(run: RunData, path: Path) -> Path | None:
@@ -138,10 +138,7 @@ def plot_icr(run: RunData, path: Path) -> Path | None:
     ax.set_title("knee ICR visited in the run")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def make_plots(run: RunData, plot_dir: Path, summary: Mapping[str, Any] | None = None) -> list[Path]:

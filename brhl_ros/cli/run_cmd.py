@@ -203,14 +203,12 @@ class _Watcher:
 
     def take(self) -> None:
         """Take the newest message of every subscription (the older ones are already overwritten)."""
+        from ..nodes.base import drain
+
         for sub, handler in self._subs:
             newest = None
-            with sub.handle:
-                while True:
-                    taken = sub.handle.take_message(sub.msg_type, False)
-                    if taken is None:
-                        break
-                    newest = taken[0]
+            for message, _info in drain(sub):
+                newest = message
             if newest is not None:
                 handler(newest)
 

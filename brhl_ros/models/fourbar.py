@@ -250,6 +250,15 @@ def knee_angle(drive_angle_rad, params: FourBarParams | None = None):
     return _clockwise(p.u10_0[0], p.u10_0[1], cx - dx, cz - dz, m)
 
 
+def _bar_vectors(drive_angle_rad, p: FourBarParams):
+    """The anterior bar A->C (u3), the posterior bar B->D (u4) and the shank link D->C (u10), thigh frame."""
+    q = _as_input(drive_angle_rad)
+    _, cx, cz, dx, dz = _points(q, p, _ns(q))
+    ax, az = p.thigh_anterior_m
+    bx, bz = p.thigh_posterior_m
+    return (cx - ax, cz - az), (dx - bx, dz - bz), (cx - dx, cz - dz)
+
+
 def knee_angle_derivative(drive_angle_rad, params: FourBarParams | None = None):
     r"""Transmission ratio d knee / d drive (> 0 over the range: the flexor flexes the knee).
 
@@ -259,14 +268,7 @@ def knee_angle_derivative(drive_angle_rad, params: FourBarParams | None = None):
     ``T_drive = T_knee * d knee/dq``.
     """
     p = DEFAULT_KNEE if params is None else params
-    q = _as_input(drive_angle_rad)
-    m = _ns(q)
-    _, cx, cz, dx, dz = _points(q, p, m)
-    ax, az = p.thigh_anterior_m
-    bx, bz = p.thigh_posterior_m
-    u3x, u3z = cx - ax, cz - az
-    u4x, u4z = dx - bx, dz - bz
-    u10x, u10z = cx - dx, cz - dz
+    (u3x, u3z), (u4x, u4z), (u10x, u10z) = _bar_vectors(drive_angle_rad, p)
     return (u4x * u3z - u4z * u3x) / (u4x * u10z - u4z * u10x)
 
 
@@ -305,13 +307,9 @@ def icr(drive_angle_rad, params: FourBarParams | None = None):
     ``s = ((B - A) x u4) / (u3 x u4)``. Returns a pair of floats, or of arrays.
     """
     p = DEFAULT_KNEE if params is None else params
-    q = _as_input(drive_angle_rad)
-    m = _ns(q)
-    _, cx, cz, dx, dz = _points(q, p, m)
+    (u3x, u3z), (u4x, u4z), _ = _bar_vectors(drive_angle_rad, p)
     ax, az = p.thigh_anterior_m
     bx, bz = p.thigh_posterior_m
-    u3x, u3z = cx - ax, cz - az
-    u4x, u4z = dx - bx, dz - bz
     s = ((bx - ax) * u4z - (bz - az) * u4x) / (u3x * u4z - u3z * u4x)
     return ax + s * u3x, az + s * u3z - p.thigh_length_m
 

@@ -259,6 +259,20 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     return code
 
 
+def drain(subscription, raw: bool = False):
+    """Take every queued message of a subscription that no executor runs (a polled reader).
+
+    Yields ``(message, info)`` pairs, the message as bytes when ``raw``; ``info`` holds the DDS
+    ``source_timestamp`` and ``received_timestamp`` (ns).
+    """
+    with subscription.handle:
+        while True:
+            taken = subscription.handle.take_message(subscription.msg_type, raw)
+            if taken is None:
+                return
+            yield taken
+
+
 def _deliver_published(node, timeout_s: float = 1.0) -> None:
     """Wait (up to ``timeout_s`` in all) until every reliable subscriber has acknowledged what the
     node published: a process that exits right after its last message would otherwise take the

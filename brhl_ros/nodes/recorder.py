@@ -31,7 +31,7 @@ from ..bag.msgdefs import import_message_type, type_description_hash
 from ..bag.qos import qos_to_dict, request_qos
 from ..bag.writer import BagWriter
 from ..errors import BagError
-from .base import ParamSpec, declare_params, run_node
+from .base import ParamSpec, declare_params, drain, run_node
 
 PARAMS = (
     ParamSpec("bag_dir", "", "bag directory to create (empty: rosbag2_<date>-<time> here)", read_only=True),
@@ -190,14 +190,9 @@ class Recorder(Node):
             return
         marks = self._clock_marks
         newest = None
-        with sub.handle:
-            while True:
-                taken = sub.handle.take_message(sub.msg_type, True)
-                if taken is None:
-                    break
-                data, info = taken
-                newest = deserialize_message(data, sub.msg_type).clock
-                marks.append((info["source_timestamp"], newest.sec * 1_000_000_000 + newest.nanosec))
+        for data, info in drain(sub, raw=True):
+            newest = deserialize_message(data, sub.msg_type).clock
+            marks.append((info["source_timestamp"], newest.sec * 1_000_000_000 + newest.nanosec))
         if newest is not None:  # the node's ROS clock follows /clock, as rclpy's time source would drive it
             from rclpy.time import Time
 
