@@ -71,7 +71,7 @@ class RunOptions:
     gui: bool = False
     domain_id: int | None = None
     network: bool = False
-    stall_timeout_s: float = 1.0
+    stall_timeout_s: float = 0.8
     match_timeout_s: float = 30.0
     progress: bool | None = None
     extra: dict[str, dict[str, Any]] = field(default_factory=dict)

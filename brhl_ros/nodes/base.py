@@ -273,7 +273,7 @@ def drain(subscription, raw: bool = False):
             yield taken
 
 
-def _deliver_published(node, timeout_s: float = 1.0) -> None:
+def _deliver_published(node, timeout_s: float = 0.3) -> None:
     """Wait (up to ``timeout_s`` in all) until every reliable subscriber has acknowledged what the
     node published: a process that exits right after its last message would otherwise take the
     samples still in flight with it, and the recorder would miss the end of the run. (A keep-last
