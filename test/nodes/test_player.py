@@ -42,26 +42,6 @@ def string_bag(path, topics=("/a", "/b"), n=20, period_ns=2_000_000):
     return [(t, bytes(serialize_message(m)), log) for t, m, log in msgs]
 
 
-@pytest.fixture
-def graph(rclpy_context):
-    executor = SingleThreadedExecutor(context=rclpy_context)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        executor.add_node(node)
-        return node
-
-    yield rclpy_context, executor, add
-    for node in nodes:
-        if hasattr(node, "close"):
-            try:
-                node.close()
-            except BagError:
-                pass
-        node.destroy_node()
-
-
 def sink(ctx, add, topics):
     node = add(Node("sink", context=ctx))
     got = []

@@ -33,23 +33,6 @@ def make_recorder(ctx, bag_dir, **params):
     return Recorder(context=ctx, parameter_overrides=overrides)
 
 
-@pytest.fixture
-def graph(rclpy_context):
-    executor = SingleThreadedExecutor(context=rclpy_context)
-    nodes = []
-
-    def add(node):
-        nodes.append(node)
-        executor.add_node(node)
-        return node
-
-    yield rclpy_context, executor, add
-    for node in nodes:
-        if hasattr(node, "close"):
-            node.close()
-        node.destroy_node()
-
-
 def test_records_every_type_with_qos_hash_and_bytes(graph, tmp_path):
     """Each message of JointState, labelled array, Clock, String (best effort) and a latched Empty is recorded."""
     from rosgraph_msgs.msg import Clock
