@@ -35,12 +35,13 @@ def node_specs(node: str):
     return tuple(module.PARAMS), getattr(module, "validate_params", None)
 
 
-def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
+def flatten_params(prefix: str, value: Any, out: dict[str, Any]) -> None:
+    """Nested parameter mappings into ``out`` as dotted names (``{"knee": {"kp": 1}}`` -> ``knee.kp``)."""
     if isinstance(value, Mapping):
         for key, sub in value.items():
             if not isinstance(key, str):
                 raise ConfigError(f"key {key!r} under {prefix or 'ros__parameters'} must be a string")
-            _flatten(f"{prefix}.{key}" if prefix else key, sub, out)
+            flatten_params(f"{prefix}.{key}" if prefix else key, sub, out)
     else:
         out[prefix] = value
 
@@ -74,7 +75,7 @@ def parse_experiment(text: str, source: str) -> dict[str, dict[str, Any]]:
         if not isinstance(params, Mapping):
             raise ConfigError(f"{source}: {node}.ros__parameters must be a mapping")
         flat: dict[str, Any] = {}
-        _flatten("", params, flat)
+        flatten_params("", params, flat)
         out[node] = flat
     for node, flat in out.items():
         check_node_params(node, flat, source)

@@ -46,7 +46,6 @@ class RunData:
     pam_pressures: ArraySeries | None = None
     closure: ArraySeries | None = None
     message_counts: dict[str, int] = field(default_factory=dict)
-    log_span_ns: tuple[int, int] = (0, 0)
 
 
 def _joint_series(msgs) -> JointSeries | None:
@@ -102,12 +101,9 @@ def load_run(bag_dir: str | Path) -> RunData:
     }
     got: dict[str, list] = {topic: [] for topic in wanted}
     counts: dict[str, int] = {}
-    first_log, last_log = None, None
     for record in read_messages(bag_dir):
-        topic, data, log_ns = record.topic, record.data, record.log_time_ns
+        topic, data = record.topic, record.data
         counts[topic] = counts.get(topic, 0) + 1
-        first_log = log_ns if first_log is None else min(first_log, log_ns)
-        last_log = log_ns if last_log is None else max(last_log, log_ns)
         if topic in wanted and topic != T.CLOCK:
             got[topic].append(deserialize_message(data, wanted[topic]))
     if not counts:
@@ -122,5 +118,4 @@ def load_run(bag_dir: str | Path) -> RunData:
         pam_pressures=_array_series(got[T.PAM_PRESSURES], T.PAM_PRESSURE_LABELS),
         closure=_array_series(got[T.FOURBAR_CLOSURE], T.FOURBAR_CLOSURE_LABELS),
         message_counts=counts,
-        log_span_ns=(first_log or 0, last_log or 0),
     )

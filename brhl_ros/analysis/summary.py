@@ -158,13 +158,13 @@ def read_run_config(run_dir: Path) -> dict[str, Any] | None:
     path = run_dir / "config.yaml"
     if not path.is_file():
         return None
-    from ..config import _flatten
+    from ..config import flatten_params
 
     doc = yaml.safe_load(path.read_text()) or {}
     out = {}
     for node, body in doc.items():
         flat: dict[str, Any] = {}
-        _flatten("", (body or {}).get("ros__parameters", {}) or {}, flat)
+        flatten_params("", (body or {}).get("ros__parameters", {}) or {}, flat)
         out[node] = flat
     return out
 

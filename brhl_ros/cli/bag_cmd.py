@@ -5,7 +5,6 @@ parameters (same names as ``ros2 bag play``'s options where they exist).
 """
 from __future__ import annotations
 
-import argparse
 import sys
 from typing import Any
 

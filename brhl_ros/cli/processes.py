@@ -142,8 +142,6 @@ class ProcessGroup:
                 child._log.close()
                 child._log = None
 
-    def stop_all(self, last: Sequence[str] = (), timeout_s: float = 5.0) -> None:
-        """Stop every child, the ones in ``last`` after all the others."""
-        first = [n for n in self.children if n not in last]
-        self.stop(first, timeout_s)
-        self.stop([n for n in last if n in self.children], timeout_s)
+    def stop_all(self, timeout_s: float = 5.0) -> None:
+        """Stop every child still running (all at once)."""
+        self.stop(None, timeout_s)

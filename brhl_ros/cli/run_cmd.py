@@ -28,6 +28,7 @@ from .. import topics as T
 from ..config import load_layers, write_params_file
 from ..errors import BrhlError, ConfigError
 from ..isolation import apply_isolation, claim_domain, isolated_env
+from ..nodes.base import drain
 from ..resources import share_file
 from .processes import ProcessGroup, describe_exit, find_executable
 
@@ -85,7 +86,6 @@ class RunResult:
     bag_dir: Path
     sim_time_s: float
     wall_time_s: float
-    cycles_done: int
     interrupted: str | None = None
     summary: dict | None = None
 
@@ -166,7 +166,6 @@ class _Watcher:
     """
 
     def __init__(self, context):
-        import rclpy
         from rclpy.node import Node
         from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
@@ -203,8 +202,6 @@ class _Watcher:
 
     def take(self) -> None:
         """Take the newest message of every subscription (the older ones are already overwritten)."""
-        from ..nodes.base import drain
-
         for sub, handler in self._subs:
             newest = None
             for message, _info in drain(sub):
@@ -403,7 +400,7 @@ def run_experiment(options: RunOptions) -> RunResult:
     recorder = group.children.get("recorder")
     if recorder is not None and recorder.poll() not in (0, None, -signal.SIGINT):
         failure = failure or f"node recorder {describe_exit(recorder.poll())}: {recorder.last_error_line()}"
-    result = RunResult(out_dir, bag_dir, sim_s, wall_s, int(round(sim_s / cycle_s * 1000)) // 1000, interrupted=interrupted)
+    result = RunResult(out_dir, bag_dir, sim_s, wall_s, interrupted=interrupted)
     if failure is not None:
         raise BrhlError(f"{failure} (bag so far in {bag_dir})")
     from ..analysis.summary import write_results

@@ -29,8 +29,6 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import numpy as np
-
 from ..errors import ParameterError
 from . import fourbar
 from .pam import DMSP_20, PamParams, force, static_terms

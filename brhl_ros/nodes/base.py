@@ -259,6 +259,17 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     return code
 
 
+class RejectsMalformed:
+    """Mixin of the loop's nodes: a malformed message is counted in ``rejected`` and logged by name
+    (throttled), and the node keeps running."""
+
+    rejected: int = 0
+
+    def _reject(self, exc: BrhlError) -> None:
+        self.rejected += 1
+        self.get_logger().warning(f"rejected message: {exc}", throttle_duration_sec=1.0)
+
+
 def drain(subscription, raw: bool = False):
     """Take every queued message of a subscription that no executor runs (a polled reader).
 

@@ -25,7 +25,7 @@ from .. import topics
 from ..errors import BrhlError, MessageError
 from ..models import fourbar
 from ..models.valve import VALVE_MODES, Valve, ValveParams, lead_setpoint
-from .base import ParamSpec, declare_params, run_node
+from .base import ParamSpec, RejectsMalformed, declare_params, run_node
 from .control_io import JointStateReader
 
 _DEFAULT_VALVE = ValveParams()
@@ -58,7 +58,7 @@ def valve_params(values, max_pressure_pa: float) -> ValveParams:
     )
 
 
-class PamDriverNode(Node):
+class PamDriverNode(RejectsMalformed, Node):
     """Knee torque -> muscle pressures, hip torque passed through."""
 
     def __init__(self, **kwargs) -> None:
@@ -78,7 +78,6 @@ class PamDriverNode(Node):
         self._drives: deque = deque()  # (stamp_ns, drive_rad)
         self._commands: deque = deque()  # (stamp_ns, hip_nm, knee_nm)
         self._last_ns: int | None = None
-        self.rejected = 0
         self.answered = 0
         qos = topics.loop_qos()
         self._hip_pub = self.create_publisher(Float64MultiArray, topics.HIP_TORQUE, topics.loop_publisher_qos())
@@ -109,10 +108,6 @@ class PamDriverNode(Node):
                 new.reset(prev.pressure_pa)
 
     # ---------------------------------------------------------------- messages
-    def _reject(self, exc: BrhlError) -> None:
-        self.rejected += 1
-        self.get_logger().warning(f"rejected message: {exc}", throttle_duration_sec=1.0)
-
     def _on_state(self, msg) -> None:
         try:
             stamp_ns, pos, _ = self._drive_reader.read(msg)

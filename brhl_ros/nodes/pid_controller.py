@@ -30,7 +30,7 @@ from .. import topics
 from ..errors import BrhlError, ParameterError
 from ..models import feedforward as ff_model
 from ..models.pid import ANTIWINDUP_MODES, DERIVATIVE_MODES, Pid, PidGains
-from .base import ParamSpec, declare_params, run_node
+from .base import ParamSpec, RejectsMalformed, declare_params, run_node
 from .control_io import JointStateReader, new_joint_state, set_stamp
 
 JOINTS = topics.CONTROLLED_JOINTS  # (hip, knee)
@@ -172,7 +172,7 @@ class ReferenceBuffer:
         return pos, vel, acc
 
 
-class PidControllerNode(Node):
+class PidControllerNode(RejectsMalformed, Node):
     """Hip and knee PIDs between /joint_states, /gait/reference and /joint_commands."""
 
     def __init__(self, **kwargs) -> None:
@@ -198,7 +198,6 @@ class PidControllerNode(Node):
         self._err = new_joint_state(JOINTS, ("position", "velocity"))
         self._cmd_pos, self._cmd_eff = self._cmd.position, self._cmd.effort
         self._err_pos, self._err_vel = self._err.position, self._err.velocity
-        self.rejected = 0
         self.answered = 0
         qos = topics.loop_qos()
         self._cmd_pub = self.create_publisher(JointState, topics.JOINT_COMMANDS, topics.loop_publisher_qos())
@@ -220,10 +219,6 @@ class PidControllerNode(Node):
         self._wait_ns = max(self._advance_ns) + int(round(self._period_s * 1e9))  # + the central difference
 
     # ---------------------------------------------------------------- messages
-    def _reject(self, exc: BrhlError) -> None:
-        self.rejected += 1
-        self.get_logger().warning(f"rejected message: {exc}", throttle_duration_sec=1.0)
-
     def _on_reference(self, msg) -> None:
         try:
             stamp_ns, pos, vel = self._ref_reader.read(msg)

@@ -38,7 +38,7 @@ from ..models import gait
 from ..models.antagonistic import DEFAULT_KNEE_JOINT
 from ..models.leg import REFERENCE_LEG
 from ..sim.leg_sim import ANKLE_MODES, BUMPER_ENGAGE_MAX_RAD, LegSim, SimSettings
-from .base import ParamSpec, declare_params, run_node
+from .base import ParamSpec, RejectsMalformed, declare_params, run_node
 from .control_io import new_joint_state, set_stamp
 
 MODES = ("lockstep", "realtime")
@@ -134,7 +134,7 @@ def sim_settings(values: Mapping[str, Any]) -> SimSettings:
     )
 
 
-class PlantNode(Node):
+class PlantNode(RejectsMalformed, Node):
     """The leg simulation as a ROS node (see the module docstring)."""
 
     def __init__(self, **kwargs) -> None:
@@ -154,7 +154,6 @@ class PlantNode(Node):
         #: completed when ``done`` is set, so that run_node's spin ends at once
         self.done_future = Future()
         self.late_commands = 0
-        self.rejected = 0
         self.cycles = 0
         #: CPU time of this thread spent stepping and publishing (s), for the cost per cycle
         self.busy_s = 0.0
@@ -288,10 +287,6 @@ class PlantNode(Node):
         self.sim.close()
 
     # ---------------------------------------------------------------- commands
-    def _reject(self, exc: BrhlError) -> None:
-        self.rejected += 1
-        self.get_logger().warning(f"rejected message: {exc}", throttle_duration_sec=1.0)
-
     def _on_hip(self, msg) -> None:
         try:
             d = topics.parse_layout_msg(msg, topics.HIP_TORQUE_LABELS, topics.HIP_TORQUE)

@@ -7,7 +7,7 @@ import pytest
 
 from brhl_ros.errors import ParameterError
 from brhl_ros.models import pam
-from brhl_ros.models.pam import DMSP_20, PamParams
+from brhl_ros.models.pam import DMSP_20
 
 P = DMSP_20
 
