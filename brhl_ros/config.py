@@ -228,10 +228,17 @@ def _nest(flat: Mapping[str, Any]) -> dict[str, Any]:
     return nested
 
 
+class _NoAliases(yaml.SafeDumper):
+    """A dumper that writes a value shared by two nodes twice: rcl's parser takes no aliases."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
 def to_yaml(config: Mapping[str, Mapping[str, Any]]) -> str:
-    """Return the configuration as a ROS 2 parameter file's text."""
+    """Return the configuration as a ROS 2 parameter file's text (no YAML anchors or aliases)."""
     doc = {node: {"ros__parameters": _nest(flat)} for node, flat in config.items()}
-    return yaml.safe_dump(doc, sort_keys=False, default_flow_style=False)
+    return yaml.dump(doc, Dumper=_NoAliases, sort_keys=False, default_flow_style=False)
 
 
 def write_params_file(config: Mapping[str, Mapping[str, Any]], path: str | Path) -> Path:

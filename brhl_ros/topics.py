@@ -321,6 +321,11 @@ IBL_KNEE_COMMAND_LABELS = ("stamp_ns", "command")
 #: layout's second dimension (size 0).
 IBL_PHASE = "/ibl/phase"
 IBL_PHASE_LABELS = ("stamp_ns", "phase_index", "time_in_phase_s")
+#: std_msgs/Float64MultiArray, prosthesis controller: what its schemes read in the cycle, the true
+#: values (``/joint_states``, ``/bionic/knee_state``) under the run's sensor faults
+#: (brhl_ros.models.sensor_faults); NaN for a reading that was missing.
+IBL_SENSED = "/ibl/sensed"
+IBL_SENSED_LABELS = ("stamp_ns", "knee_rad", "knee_velocity_rad_s", "thigh_rad", "pylon_load_n")
 
 #: Topics of both rigs whose every message carries its control cycle's stamp (``header.stamp`` or
 #: ``stamp_ns``): two equal messages in a row on one of them are one cycle's message sent again
@@ -335,4 +340,5 @@ CYCLE_STAMPED_TOPICS = (
     RIG_STATE,
     IBL_KNEE_COMMAND,
     IBL_PHASE,
+    IBL_SENSED,
 )

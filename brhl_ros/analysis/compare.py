@@ -326,3 +326,63 @@ def plot_compare(runs: Sequence[RunNumbers], path: Path) -> Path | None:
     ax.set_xlim(0.0, 100.0)
     ax.grid(alpha=0.3)
     return save_figure(fig, path)
+
+
+#: The file ``brhl faults`` writes in its output directory, which ``brhl compare`` reads.
+SUITE_FILE = "faults.json"
+
+
+def is_suite(path: Path) -> bool:
+    """Return whether ``path`` is a ``brhl faults`` output directory."""
+    return (Path(path) / SUITE_FILE).is_file()
+
+
+def load_suites(paths: Sequence[Path]) -> list[tuple[str, dict[str, Any]]]:
+    """Return ``(label, faults.json)`` of each ``brhl faults`` directory.
+
+    Raises
+    ------
+    ConfigError
+        A directory without a readable faults.json (naming it).
+    """
+    import json
+
+    from ..errors import ConfigError
+
+    out = []
+    for label, p in zip(_labels(paths), paths):
+        f = Path(p) / SUITE_FILE
+        try:
+            doc = json.loads(f.read_text())
+            doc["faults"]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            raise ConfigError(f"{f}: not a brhl faults summary ({exc})") from None
+        out.append((label, doc))
+    return out
+
+
+def suite_rows(suites: Sequence[tuple[str, Mapping[str, Any]]]) -> list[list[str]]:
+    """Return the suites side by side: one row per fault and moment, one column per suite.
+
+    A cell: the bionic knee's largest deviation from its fault-free run (deg), the stride in
+    which the knee is back within 2 deg ("-" if in none), and "collapsed" when it did.
+    """
+    keys: list[tuple[str, str]] = []
+    cells: list[dict[tuple[str, str], str]] = []
+    for _, doc in suites:
+        got = {}
+        for r in doc["faults"]:
+            key = (r["spec"].split("@")[0], r["moment"])
+            if key not in keys:
+                keys.append(key)
+            resp = r["response"]
+            rejoin = resp.get("strides_to_rejoin")
+            got[key] = (f"{resp['bionic_knee_deviation_deg']:.2f} / "
+                        f"{'-' if rejoin is None else rejoin}"
+                        + (" collapsed" if resp["collapsed"] else ""))
+        cells.append(got)
+    out = [["fault", "at", *(f"{label} ({doc.get('scheme', '?')}): knee dev deg / back in stride"
+                             for label, doc in suites)]]
+    for key in keys:
+        out.append([key[0], key[1], *(c.get(key, "not run") for c in cells)])
+    return out

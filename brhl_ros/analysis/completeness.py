@@ -14,8 +14,9 @@ from typing import Mapping
 from .. import topics as T
 
 #: Topics that are not one message per cycle: the reference (published ahead), the status and the
-#: markers (a few per second), the start trigger.
-NOT_PER_CYCLE = frozenset({T.GAIT_REFERENCE, T.PLANT_STATUS, T.MARKERS, T.START})
+#: markers (a few per second), the start trigger, the diagnostics (only while a fault or the
+#: knee's watchdog is active).
+NOT_PER_CYCLE = frozenset({T.GAIT_REFERENCE, T.PLANT_STATUS, T.MARKERS, T.START, T.DIAGNOSTICS})
 
 
 def incomplete_topics(

@@ -140,7 +140,13 @@ def _analyse_hanging(
 def _analyse_walking(
     source: RunSource, run: WalkingRun, wall_time_s: float | None, config_source: str | None
 ) -> Analysis:
+    from .fault_section import faults_section
+
     res = analyse_walking_run(run, source.config, wall_time_s, config_source)
+    section, notes = faults_section(run, source.config)
+    if section is not None:
+        res.summary["faults"] = section
+    res.summary["notes"].extend(notes)
     return Analysis(source, run, res.summary, res.gait)
 
 

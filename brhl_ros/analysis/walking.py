@@ -100,6 +100,8 @@ class WalkingRun:
     pam_pressures: ArraySeries | None = None
     closure: ArraySeries | None = None
     markers: list[MarkerFrame] = field(default_factory=list)
+    #: ``/diagnostics``: each status name's (stamp s, level) in order
+    diagnostics: dict[str, list[tuple[float, int]]] = field(default_factory=dict)
     message_counts: dict[str, int] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)
 
@@ -220,6 +222,31 @@ def marker_frames(arrays: list[tuple[int, Any]]) -> list[MarkerFrame]:
     return out
 
 
+def diagnostic_series(msgs) -> dict[str, list[tuple[float, int]]]:
+    """Return each ``/diagnostics`` status name's (stamp s, level) over the messages."""
+    out: dict[str, list[tuple[float, int]]] = {}
+    for m in msgs:
+        stamp = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        for s in m.status:
+            level = s.level[0] if isinstance(s.level, (bytes, bytearray)) else int(s.level)
+            out.setdefault(s.name, []).append((stamp, level))
+    return out
+
+
+def diagnostic_windows(series: list[tuple[float, int]], period_s: float) -> list[list[float]]:
+    """Return the windows ``[first, last + period]`` (s) in which a status was above OK."""
+    out: list[list[float]] = []
+    last = None
+    for stamp, level in sorted(series):
+        if level > 0:
+            if out and last is not None and stamp - last <= 1.5 * period_s:
+                out[-1][1] = round(stamp + period_s, 6)
+            else:
+                out.append([round(stamp, 6), round(stamp + period_s, 6)])
+            last = stamp
+    return out
+
+
 def load_walking_run(bag: str | Path, topics_in_bag: set[str] | None = None) -> WalkingRun:
     """Read a walking run's bag (a bag directory or one .mcap file) into a :class:`WalkingRun`.
 
@@ -240,6 +267,7 @@ def load_walking_run(bag: str | Path, topics_in_bag: set[str] | None = None) -> 
     from geometry_msgs.msg import WrenchStamped
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
+    from diagnostic_msgs.msg import DiagnosticArray
     from visualization_msgs.msg import MarkerArray
 
     from ..bag.reader import read_messages
@@ -250,6 +278,7 @@ def load_walking_run(bag: str | Path, topics_in_bag: set[str] | None = None) -> 
     types.update({t: WrenchStamped for t in FOOT_WRENCH.values()})
     types.update({t: Float64MultiArray for t in ARRAY_TOPICS})
     types[T.MARKERS] = MarkerArray
+    types[T.DIAGNOSTICS] = DiagnosticArray
     got: dict[str, list] = {t: [] for t in types}
     counts: dict[str, int] = {}
     for record in read_messages(bag):
@@ -284,6 +313,7 @@ def load_walking_run(bag: str | Path, topics_in_bag: set[str] | None = None) -> 
         pam_pressures=arrays[T.PAM_PRESSURES],
         closure=arrays[T.FOURBAR_CLOSURE],
         markers=marker_frames(got[T.MARKERS]),
+        diagnostics=diagnostic_series(got[T.DIAGNOSTICS]),
         message_counts=dict(sorted(counts.items())),
         problems=problems,
     )

@@ -337,8 +337,10 @@ def format_walking_report(summary: Mapping[str, Any]) -> list[str]:
         f"than {_f(th.get('min_contact_s'), '.3f')} s make no stance, flights shorter than "
         f"{_f(th.get('min_flight_s'), '.3f')} s are bridged",
     ]
+    from .fault_section import faults_report_lines
+
     for block in (_tracking_lines, _gait_lines, _symmetry_lines, _follow_lines, _grf_lines,
-                  _physics_lines, _ibl_lines):
+                  _physics_lines, _ibl_lines, faults_report_lines):
         part = block(summary)
         if part:
             lines.append("")

@@ -4,7 +4,9 @@ Every RUN_DIR is a results directory of ``brhl run`` (its ``bag/`` is read) or a
 all must be runs of one rig. The table (one row per number, one column per run) is printed as
 markdown and written as CSV; the figure overlays the runs' knees over the gait cycle
 (:mod:`brhl_ros.analysis.compare`). Both files go to the runs' common parent directory unless
-``--csv`` / ``--plot`` say otherwise.
+``--csv`` / ``--plot`` say otherwise. Or every RUN_DIR is a ``brhl faults`` directory (its
+``faults.json``): then the suites are compared fault by fault (``faults_compare.csv``, no
+figure).
 """
 
 from __future__ import annotations
@@ -15,9 +17,31 @@ from pathlib import Path
 #: The files' names in the default directory.
 CSV_NAME = "compare.csv"
 PLOT_NAME = "compare_knee.png"
+SUITE_CSV_NAME = "faults_compare.csv"
+
+
+def _compare_suites(args: argparse.Namespace) -> int:
+    from ..analysis.compare import default_out_dir, load_suites, suite_rows, to_csv, to_markdown
+
+    rows = suite_rows(load_suites(args.runs))
+    print(to_markdown(rows))
+    csv_path = args.csv or default_out_dir(args.runs) / SUITE_CSV_NAME
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    csv_path.write_text(to_csv(rows))
+    print(f"csv: {csv_path}")
+    return 0
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
+    from ..analysis.compare import is_suite
+    from ..errors import ConfigError
+
+    suites = [is_suite(p) for p in args.runs]
+    if all(suites):
+        return _compare_suites(args)
+    if any(suites):
+        raise ConfigError(f"{args.runs[suites.index(True)]}: a brhl faults directory among runs: "
+                          "compare suites with suites, runs with runs")
     from ..analysis.compare import (
         default_out_dir,
         load_runs,

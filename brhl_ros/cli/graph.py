@@ -99,7 +99,7 @@ def biped_graph(scheme: str = "passive") -> LoopGraph:
         T.FEET_STATE: (("plant",), ("recorder",)),
         T.RIG_STATE: (("plant",), ("recorder",)),
         T.MARKERS: (("plant",), ("recorder",)),
-        T.DIAGNOSTICS: (("plant",), ("recorder",)),
+        T.DIAGNOSTICS: (("plant", "pam_driver"), ("recorder",)),
     }
     chain = [
         (T.GAIT_REFERENCE, "gait_reference"),
@@ -111,6 +111,7 @@ def biped_graph(scheme: str = "passive") -> LoopGraph:
         chain.append((T.IBL_KNEE_COMMAND, controller[0] if controller else EXTERNAL_CONTROLLER))
     if controller:
         endpoints[T.IBL_PHASE] = (controller, ("recorder",))
+        endpoints[T.IBL_SENSED] = (controller, ("recorder",))
     nodes = ("recorder", "gait_reference", "pid_controller", "pam_driver") + controller + (
         "plant",
     )

@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "brhl_ros.cli.results_cmd",
     "brhl_ros.cli.compare_cmd",
     "brhl_ros.cli.tune_cmd",
+    "brhl_ros.cli.faults_cmd",
     "brhl_ros.cli.bag_cmd",
     "brhl_ros.cli.models_cmd",
     "brhl_ros.cli.urdf_cmd",

@@ -286,26 +286,43 @@ def build_run(options: RunOptions, graph: LoopGraph | None = None) -> RunPlan:
 
 
 def _faults(config, options: RunOptions, layers, graph: LoopGraph) -> None:
-    """Check the run's faults (the files' ``faults:``, then ``--fault``) and give them the plant.
+    """Check the run's faults (the files' ``faults:``, then ``--fault``) and give them the nodes.
+
+    Gait-event starts are placed on the run's cadence; the plant and the package's prosthesis
+    controller get every fault with its start in seconds (``Fault.canonical``), the controller
+    acting on the sensor faults.
 
     Raises
     ------
     ConfigError
-        A bad spec, a window outside the run, or faults on the hanging rig (one line).
+        A bad spec, a window outside the run, faults on the hanging rig, a command fault with the
+        passive knee, or a sensor fault without the package's controller (one line). Trips,
+        pushes and belt steps act on any knee.
     """
     from ..config import load_faults_section
-    from ..loop.faults import check_faults
+    from ..loop.faults import SENSOR_FAULT_KINDS, check_faults
 
     specs = load_faults_section(*layers) + list(options.faults)
     if not specs:
         return
     if graph.rig is not Rig.BIPED:
         raise ConfigError(f"fault {specs[0]!r}: faults are for the walking rig (--rig biped)")
-    check_faults(specs, float(config["plant"]["duration_s"]))
-    if config.get("ibl_controller") is None and options.ibl == "passive":
-        raise ConfigError(f"fault {specs[0]!r}: the passive knee takes no command "
+    cycle_s = cycle_time_s(float(config["plant"]["cadence_steps_per_min"]))
+    faults = check_faults(specs, float(config["plant"]["duration_s"]), cycle_s)
+    commands = [f for f in faults if f.kind.startswith("command_")]
+    if commands and config.get("ibl_controller") is None and options.ibl == "passive":
+        raise ConfigError(f"fault {commands[0].spec!r}: the passive knee takes no command "
                           "(--ibl echo, impedance, damper or external)")
-    config["plant"]["faults"] = specs
+    sensed = [f for f in faults if f.kind in SENSOR_FAULT_KINDS]
+    if sensed and "ibl_controller" not in config:
+        raise ConfigError(f"fault {sensed[0].spec!r}: sensor faults act on what the package's "
+                          "prosthesis controller reads (--ibl echo, impedance or damper); a "
+                          "controller of your own can apply brhl_ros.models.sensor_faults itself")
+    canonical = [f.canonical for f in faults]
+    config["plant"]["faults"] = canonical
+    config["pam_driver"]["faults"] = list(canonical)
+    if "ibl_controller" in config:
+        config["ibl_controller"]["faults"] = list(canonical)
 
 
 def _scale_gains(pid: dict[str, Any], subject) -> None:

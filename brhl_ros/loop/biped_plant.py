@@ -12,8 +12,13 @@ The knee command of a stamp is **answered** when a message for it arrived, valid
 non-finite or implausible command is no command for the knee's watchdog
 (:mod:`brhl_ros.models.knee_watchdog`), counted, and the lockstep goes on. In a command-loss
 window (``knee_command_loss``, from the run's faults) the command of every stamp inside it is
-lost by rule: the plant does not wait for it and drops it if it comes. Each period tells the
-watchdog whether it had a valid command.
+lost by rule: the plant does not wait for it and drops it if it comes. In a command-delay window
+(``knee_command_delay``) the command of stamp t answers t but the knee gets the one of stamp
+``t - N h_c`` (held when there is none). Each period tells the watchdog whether it had a valid
+command. Perturbations (``perturbations``) act on the rig by rule too: a trip's or a push's
+impulse ``J`` is a constant force ``J / (n h_c)`` at the link's centre of mass over the ``n``
+control periods whose stamps are in its window (a trip's backward), so the impulse delivered is
+``J`` exactly; a belt step sets the belt to ``(1 + p / 100)`` of its speed over its window.
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ import math
 from typing import Any, Mapping
 
 from .. import topics
-from ..errors import MessageError
+from ..errors import ConfigError, MessageError
 from ..models import feedforward as ff_model
 from ..models.ankle_push_off import AnklePushOff
 from ..models.antagonistic import DEFAULT_KNEE_JOINT
@@ -55,6 +60,15 @@ class BipedPlant(SimRun):
         The artificial knee muscles' largest allowed pressure (Pa).
     knee_command_loss
         Windows ``[start_ns, end_ns)`` of stamps whose knee command is lost (command faults).
+    knee_command_delay
+        Windows ``(start_ns, end_ns, periods)`` in which the knee gets its command ``periods``
+        control periods late.
+    perturbations
+        ``(kind, target, start_ns, end_ns, value)`` of the run's trips, pushes and belt steps
+        (:func:`brhl_ros.loop.faults.perturbations`).
+    fault_windows
+        Every fault's ``(name, message, start_ns, end_ns)``, for ``/diagnostics``
+        (:func:`brhl_ros.loop.faults.fault_windows`).
     """
 
     def __init__(
@@ -65,6 +79,9 @@ class BipedPlant(SimRun):
         knee_commanded: bool,
         max_pressure_pa: float = DEFAULT_KNEE_JOINT.muscle.max_pressure_pa,
         knee_command_loss: tuple[tuple[int, int], ...] = (),
+        knee_command_delay: tuple[tuple[int, int, int], ...] = (),
+        perturbations: tuple[tuple[str, str, int, int, float], ...] = (),
+        fault_windows: tuple[tuple[str, str, int, int], ...] = (),
     ) -> None:
         self.sim = sim
         self.reference = reference
@@ -81,6 +98,22 @@ class BipedPlant(SimRun):
         self._stamps = [-1] * len(self.command_topics)
         self._valid_knee_stamp = -1
         self.knee_command_loss = tuple((int(a), int(b)) for a, b in knee_command_loss)
+        self.fault_windows = tuple(fault_windows)
+        self.knee_command_delay = tuple((int(a), int(b), int(n)) for a, b, n in knee_command_delay)
+        self._delay_keep = max((n for *_, n in self.knee_command_delay), default=0)
+        self._knee_history: dict[int, float] = {}
+        #: knee commands applied late by a command-delay window
+        self.delayed_commands = 0
+        self.perturbations = tuple(perturbations)
+        self._base_belt_m_s = sim.belt_speed_m_s
+        period = timing.period_ns
+        self._impulse_periods = {}
+        for kind, target, a, b, _ in self.perturbations:
+            n = -(-b // period) - -(-a // period)  # stamps k h_c in [a, b)
+            if n < 1 and kind != "belt_step":
+                raise ConfigError(f"{kind}:{target} window [{a * 1e-9:g}, {b * 1e-9:g}) s "
+                                  "holds no control period's stamp: make it longer")
+            self._impulse_periods[(a, b)] = n
         self.cycles = 0
         self.late_commands = 0
         #: knee commands dropped by a command-loss window (arrived for a lost stamp)
@@ -163,9 +196,30 @@ class BipedPlant(SimRun):
         if self.knee_command_lost(stamp_ns):
             self.lost_commands += 1
             return
+        self._stamps[2] = stamp_ns
+        if self._delay_keep:
+            late = self._delayed(stamp_ns, command)
+            if late is None:  # late by more than the run so far: the held command stays
+                return
+            command = late
         if self.sim.knee.set_command(command):
             self._valid_knee_stamp = stamp_ns
-        self._stamps[2] = stamp_ns
+
+    def _delayed(self, stamp_ns: int, command: float) -> float | None:
+        """Return the command the knee gets at ``stamp_ns`` (None: there was none).
+
+        The one of ``N`` periods earlier in a command-delay window, else ``command``.
+        """
+        period = self.timing.period_ns
+        history = self._knee_history
+        history[stamp_ns] = command
+        for old in [s for s in history if s < stamp_ns - self._delay_keep * period]:
+            del history[old]
+        for a, b, n in self.knee_command_delay:
+            if a <= stamp_ns < b:
+                self.delayed_commands += 1
+                return history.get(stamp_ns - n * period)
+        return command
 
     def commands_complete(self) -> bool:
         """Return whether every command for the current time has arrived."""
@@ -209,10 +263,43 @@ class BipedPlant(SimRun):
             self.late_commands += 1
         if self.knee_commanded:
             self.sim.knee.watch(self._valid_knee_stamp == self.sim.time_ns)
+        if self.perturbations:
+            self._perturb(self.sim.time_ns)
         self._set_ankle_target(self.sim.time_ns + self.timing.period_ns)
         state = self.sim.step(self.timing.n_steps)
         self.cycles += 1
+        if self.sim.viewer is not None:
+            self._show(state)
         return state
+
+    def _show(self, state: BipedState) -> None:
+        """Update the window: the camera on the pelvis, the artificial leg's reference shown."""
+        sim = self.sim
+        t_s = sim.time_ns * 1e-9
+        names = sim.joint_names
+        q = state.position
+        actual = tuple(q[names.index(j)] for j in (
+            topics.ARTIFICIAL_HIP, topics.ARTIFICIAL_KNEE, topics.ARTIFICIAL_ANKLE))
+        sim.viewer.update(t_s, q[names.index("pelvis_x")], self.reference.artificial(t_s)[0],
+                          actual)
+
+    def _perturb(self, t_ns: int) -> None:
+        """Set the period's external forces and belt speed (module docstring)."""
+        sim = self.sim
+        period_s = self.timing.period_ns * 1e-9
+        forces = []
+        belt = self._base_belt_m_s
+        for kind, target, a, b, value in self.perturbations:
+            if not a <= t_ns < b:
+                continue
+            if kind == "belt_step":
+                belt *= 1.0 + value / 100.0
+                continue
+            force = value / (self._impulse_periods[(a, b)] * period_s)
+            forces.append((target, (-force if kind == "trip" else force, 0.0)))
+        sim.external_forces = forces
+        if belt != sim.belt_speed_m_s:
+            sim.set_belt_speed(belt)
 
     def close(self) -> None:
         """Release the physics engine."""
@@ -246,11 +333,17 @@ def biped_plant(values: Mapping[str, Any]) -> BipedPlant:
         ref = walking_reference(sim, cadence, design=design_for(values))
         if settings.belt_speed_m_s is None:  # the belt under feet that do not slip
             sim.set_belt_speed(ref.design_speed_m_s)
-        from .faults import check_faults, knee_command_loss
+        from .faults import (
+            check_faults, fault_windows, knee_command_delay, knee_command_loss, perturbations,
+        )
 
-        faults = check_faults(values.get("faults", []), (timing.end_ns or 0) * 1e-9 or math.inf)
+        faults = check_faults(values.get("faults", []), (timing.end_ns or 0) * 1e-9 or math.inf,
+                              ref.cycle_s, ref.start_phase)
         plant = BipedPlant(sim, ref, timing, values["biped.knee_actuator"] != "passive",
-                           knee_command_loss=knee_command_loss(faults))
+                           knee_command_loss=knee_command_loss(faults),
+                           knee_command_delay=knee_command_delay(faults),
+                           perturbations=perturbations(faults),
+                           fault_windows=fault_windows(faults))
         sim.height_profile = ref.height_profile(settings.rig_z_lift_m)
         sim.pace_profile = ref.pace_profile()
         plant.place()

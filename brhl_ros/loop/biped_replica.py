@@ -42,7 +42,8 @@ class BipedTrace:
     over the run (W; ``knee_power_w`` is each control period's mean); ``watchdog_level`` (n,)
     the knee watchdog's safe level in the period before each state (0 .. 1), its
     ``watchdog_trips``, the knee's ``invalid_commands`` and the plant's ``lost_commands``
-    over the run.
+    over the run; ``sensed`` (n - 1, 4) what the prosthesis controller read for each period
+    (``/ibl/sensed``: knee angle and rate, thigh angle, pylon load; NaN without a controller).
     """
 
     joint_names: tuple[str, ...]
@@ -75,6 +76,9 @@ class BipedTrace:
     watchdog_trips: int = 0
     invalid_commands: int = 0
     lost_commands: int = 0
+    sensed: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    #: the PAM driver's valve alarms: (valve, start_ns, end_ns or None while it lasted)
+    valve_alarms: list = field(default_factory=list)
 
     def joint(self, name: str) -> np.ndarray:
         """Return a joint's positions over the trace."""
@@ -136,6 +140,13 @@ def run_biped_loop(
     plant_values["duration_s"] = n_cycles * period_s
     if scheme is not None:
         plant_values["biped.knee_actuator"] = ibl_controller.SCHEME_ACTUATOR[scheme]
+    from .faults import check_faults
+
+    faults = [f.canonical for f in check_faults(
+        plant_values.get("faults", []), plant_values["duration_s"], cycle_s
+    )]
+    plant_values["faults"] = faults
+    pam_values["faults"] = faults
 
     names = RIG_JOINTS[Rig.BIPED]
     walking = load_walking_reference(cadence, design=design_for(plant_values))
@@ -155,7 +166,8 @@ def run_biped_loop(
     ibl = None
     if scheme is not None:
         ibl_values = with_defaults(
-            ibl_controller.PARAMS, {**config.get("ibl_controller", {}), "scheme": scheme}
+            ibl_controller.PARAMS,
+            {**config.get("ibl_controller", {}), "scheme": scheme, "faults": faults},
         )
         ibl_values.setdefault("body_weight_n", plant.sim.weight_n)
         if "body_weight_n" not in config.get("ibl_controller", {}):
@@ -170,7 +182,8 @@ def run_biped_loop(
     drive = col[names.drive]
     rows: dict[str, list] = {k: [] for k in (
         "stamp", "pos", "vel", "ref", "grf", "contact", "flat", "feet", "support", "fore_aft",
-        "pylon", "power", "command", "closure", "pen", "pressures", "phase", "watchdog")}
+        "pylon", "power", "command", "closure", "pen", "pressures", "phase", "watchdog",
+        "sensed")}
     ref_now: dict[int, Sequence[float]] = {}
     collapse = None
     cpu = 0.0
@@ -209,7 +222,7 @@ def run_biped_loop(
                         (pr.flexor_setpoint_pa, pr.extensor_setpoint_pa, pr.flexor_pa,
                          pr.extensor_pa)
                     )
-            phase = -1
+            phase, sensed = -1, (np.nan,) * 4
             if ibl is not None:
                 senses = KneeSenses(
                     p[col[T.BIONIC_KNEE]], v[col[T.BIONIC_KNEE]], p[col[T.BIONIC_HIP]],
@@ -220,8 +233,9 @@ def run_biped_loop(
                 _, commands = ibl.add_state(t, senses)
                 for c in commands:
                     plant.set_knee_command(c.stamp_ns, c.command)
-                    phase = c.phase.index
+                    phase, sensed = c.phase.index, c.sensed
             rows["phase"].append(phase)
+            rows["sensed"].append(sensed)
             if not plant.commands_complete():
                 raise RuntimeError(f"the loop did not answer the state at {t} ns")
             c0 = time.thread_time()
@@ -231,6 +245,7 @@ def run_biped_loop(
         collapse = str(exc)
     finally:
         trace = _trace(rows, sim, plant, cycle_s, collapse, cpu)
+        trace.valve_alarms = list(driver.chain.alarm.alarms)
         plant.close()
     return trace
 
@@ -267,6 +282,7 @@ def _trace(rows, sim, plant, cycle_s: float, collapse: str | None, cpu: float) -
         watchdog_trips=sim.knee.watchdog.trips,
         invalid_commands=sim.knee.invalid_commands,
         lost_commands=plant.lost_commands,
+        sensed=np.array(rows["sensed"], dtype=float).reshape(-1, 4),
     )
 
 

@@ -12,7 +12,10 @@ its valve's lag, ``p_cmd = p_des + K tau r`` with ``r`` the demand's rate low-pa
 ``T_f`` (:class:`brhl_ros.models.lead_filter.LeadFilter`: a lead-lag whose high-frequency gain is
 bounded by ``1 + K tau/T_f``; ``T_f = 0`` is the raw one-period difference of
 :func:`brhl_ros.models.valve.lead_setpoint`), and each valve advances one period
-(:class:`brhl_ros.models.valve.Valve`: dead time, first-order lag).
+(:class:`brhl_ros.models.valve.Valve`: dead time, first-order lag). Under the run's valve faults
+(:mod:`brhl_ros.models.valve_faults`: stuck, leak, supply drop) the muscles get the pressures the
+faulty valves give, and a second, fault-free model of each valve runs beside them on the same set
+points: the driver's alarm (:class:`~brhl_ros.models.valve_faults.ValveAlarm`) compares the two.
 
 :class:`DriverCore` joins the controller's commands with the plant's drive angle of the same stamp
 (:class:`~brhl_ros.loop.lockstep.LockstepJoin`: each command stamp answered once, in order), and
@@ -21,6 +24,7 @@ passes the hip demand through.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Mapping, NamedTuple
@@ -28,6 +32,7 @@ from typing import Any, Mapping, NamedTuple
 from ..models import antagonistic, fourbar
 from ..models.lead_filter import LeadFilter, LeadFilterParams
 from ..models.valve import Valve, ValveParams
+from ..models.valve_faults import AlarmParams, ValveAlarm, ValveFault, ValveFaults
 from .lockstep import Arrival, LockstepJoin, Waiting
 
 
@@ -48,6 +53,8 @@ class DriverSettings:
         raw difference over one period).
     base_pressure_pa
         Co-contraction pressure of both muscles (Pa); None = the joint model's default.
+    valve_faults
+        The run's valve faults (none: the chain is exactly the fault-free one).
     """
 
     valve: ValveParams
@@ -55,6 +62,7 @@ class DriverSettings:
     lead: float = 0.0
     lead_filter_s: float = 0.0
     base_pressure_pa: float | None = None
+    valve_faults: tuple[ValveFault, ...] = ()
 
 
 class PressureAnswer(NamedTuple):
@@ -96,16 +104,25 @@ class PamChain:
         self.valves = (Valve(settings.valve, dt), Valve(settings.valve, dt))
         lead = LeadFilterParams(settings.lead, settings.lead_filter_s)
         self.leads = (LeadFilter(lead, settings.valve, dt), LeadFilter(lead, settings.valve, dt))
+        self.faults = ValveFaults(settings.valve_faults)
+        #: the fault-free model of each valve, on the same set points (only under valve faults)
+        self.models = (Valve(settings.valve, dt), Valve(settings.valve, dt)) if self.faults else ()
+        #: the alarm for a valve that does not follow its set point (the model's pressure)
+        self.alarm = ValveAlarm(AlarmParams(period_s=dt))
 
     def configure(self, settings: DriverSettings) -> None:
         """Apply new settings between periods.
 
         The muscles keep their pressures across a change of dynamics, the leads their history.
         """
-        old, old_leads = self.valves, self.leads
+        old, old_leads, old_models, alarm = self.valves, self.leads, self.models, self.alarm
         self._apply(settings)
+        self.alarm = alarm
         if old[0].settled:
             for new, prev in zip(self.valves, old):
+                new.reset(prev.pressure_pa)
+        for new, prev in zip(self.models, old_models):
+            if prev.settled:
                 new.reset(prev.pressure_pa)
         for new_lead, prev_lead in zip(self.leads, old_leads):
             new_lead.adopt(prev_lead)
@@ -115,13 +132,16 @@ class PamChain:
 
         The valves start settled at their next set point, the leads have no history.
         """
-        for v in self.valves:
+        for v in (*self.valves, *self.models):
             v.clear()
         for lead in self.leads:
             lead.reset()
+        self.alarm = ValveAlarm(self.alarm.params)
 
-    def step(self, knee_torque_nm: float, drive_rad: float) -> PressureAnswer:
+    def step(self, knee_torque_nm: float, drive_rad: float, stamp_ns: int = 0) -> PressureAnswer:
         """One period for the knee torque demand ``knee_torque_nm`` (N m) at ``drive_rad``.
+
+        ``stamp_ns``: the period's stamp, which the valve faults' windows are of.
 
         Raises
         ------
@@ -139,9 +159,26 @@ class PamChain:
         )
         p1_set = self.leads[0].step(float(res.p1_pa))
         p2_set = self.leads[1].step(float(res.p2_pa))
-        p1 = self.valves[0].step(p1_set)
-        p2 = self.valves[1].step(p2_set)
+        if self.faults:
+            p1, p2 = self._faulty((p1_set, p2_set), stamp_ns)
+        else:
+            p1 = self.valves[0].step(p1_set)
+            p2 = self.valves[1].step(p2_set)
         return PressureAnswer(p1_set, p2_set, p1, p2, bool(res.saturated))
+
+    def _faulty(self, setpoints: tuple[float, float], stamp_ns: int) -> tuple[float, float]:
+        """Step the faulty valves and their models; account the alarm; return the pressures."""
+        faults, dt = self.faults, self.settings.period_s
+        out = []
+        for k, (valve, model, sp) in enumerate(zip(self.valves, self.models, setpoints)):
+            before = valve.pressure_pa
+            reached = valve.step(faults.setpoint(k, stamp_ns, sp))
+            p = faults.pressure(k, stamp_ns, before, reached, dt)
+            valve.pressure_pa = p  # the muscle's pressure is the valve's state
+            model.step(sp)
+            out.append(p)
+        self.alarm.check(stamp_ns, out, [m.pressure_pa for m in self.models])
+        return out[0], out[1]
 
 
 class DriverAnswer(NamedTuple):
@@ -249,7 +286,9 @@ class DriverCore:
                 continue
             drive_rad = drives[0][1]
             for stamp_ns, (hip_nm, knee_nm) in join.due(lambda t: t == head):
-                answer = DriverAnswer(stamp_ns, hip_nm, self.chain.step(knee_nm, drive_rad))
+                answer = DriverAnswer(
+                    stamp_ns, hip_nm, self.chain.step(knee_nm, drive_rad, stamp_ns)
+                )
                 self.last = answer
                 self.answered += 1
                 out.append(answer)
@@ -259,6 +298,8 @@ def driver_settings(values: Mapping[str, Any], max_pressure_pa: float) -> Driver
     """Build :class:`DriverSettings` from the ``pam_driver`` node's parameter values."""
     from ..params.pam_driver import valve_params
 
+    from .faults import check_faults, valve_faults
+
     base = float(values["base_pressure_pa"])
     return DriverSettings(
         valve=valve_params(values, max_pressure_pa),
@@ -266,4 +307,5 @@ def driver_settings(values: Mapping[str, Any], max_pressure_pa: float) -> Driver
         lead=float(values["valve_lead"]),
         lead_filter_s=float(values["valve_lead_filter_s"]),
         base_pressure_pa=None if base == 0.0 else base,
+        valve_faults=valve_faults(check_faults(values.get("faults", []), math.inf)),
     )

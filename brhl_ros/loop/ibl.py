@@ -12,6 +12,7 @@ command (N m for the motor, N m s/rad for the MR damper) and the phase.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Mapping, NamedTuple
@@ -19,8 +20,11 @@ from typing import Any, Mapping, NamedTuple
 from ..models.contact import ContactParams
 from ..models.damper_control import DamperController, DamperParams
 from ..models.echo_control import EchoController, EchoParams
-from ..models.gait_phase import STANCE_PHASES, GaitPhaseDetector, PhaseEstimate, PhaseParams
+from ..models.gait_phase import (
+    PHASE_NAMES, STANCE_PHASES, GaitPhaseDetector, PhaseEstimate, PhaseParams,
+)
 from ..models.impedance_control import ImpedanceController, ImpedanceParams
+from ..models.sensor_faults import SensorFault, SensorFaults
 from .lockstep import Arrival, LockstepJoin, Waiting
 
 
@@ -34,6 +38,7 @@ class IblSettings:
     contact: ContactParams
     impedance: ImpedanceParams
     damper: DamperParams
+    sensor_faults: tuple[SensorFault, ...] = ()
 
     @property
     def needs_foot_force(self) -> bool:
@@ -58,6 +63,7 @@ def ibl_settings(values: Mapping[str, Any]) -> IblSettings:
         contact=p.contact_params(values),
         impedance=p.impedance_params(values),
         damper=p.damper_params(values),
+        sensor_faults=p.sensor_fault_params(values),
     )
 
 
@@ -71,11 +77,17 @@ class KneeSenses(NamedTuple):
 
 
 class IblAnswer(NamedTuple):
-    """The command for the cycle at ``stamp_ns`` and the phase it was computed in."""
+    """The command for the cycle at ``stamp_ns``, the phase it was computed in, what was read.
+
+    ``sensed``: the knee angle and rate, the thigh angle and the pylon load the scheme read
+    (rad, rad/s, rad, N; :data:`~brhl_ros.models.sensor_faults.SENSES`), the true values under
+    the run's sensor faults.
+    """
 
     stamp_ns: int
     command: float
     phase: PhaseEstimate
+    sensed: tuple[float, ...] = (math.nan,) * 4
 
 
 class IblCore:
@@ -104,6 +116,9 @@ class IblCore:
         self.impedance = ImpedanceController(settings.impedance, settings.phase)
         self.damper = DamperController(settings.damper, settings.phase)
         self.detector = GaitPhaseDetector(settings.phase)
+        self.sensors = SensorFaults(settings.sensor_faults)
+        #: cycles answered with no command because a reading was missing (sensor dropout)
+        self.unsensed = 0
 
     def configure(self, settings: IblSettings) -> None:
         """Apply new parameters between cycles.
@@ -200,9 +215,23 @@ class IblCore:
         return out
 
     def _answer(
-        self, stamp_ns: int, s: KneeSenses, load_n: float, force_n: float | None
+        self, stamp_ns: int, true: KneeSenses, true_load_n: float, force_n: float | None
     ) -> IblAnswer:
+        """Return the scheme's command for the senses as read (under the run's sensor faults).
+
+        A reading that is missing (not finite: a sensor dropout) is not acted on: the laws are
+        not stepped, the answer is NaN, which the knee's watchdog takes for no command.
+        """
         t = stamp_ns * 1e-9
+        knee, rate, thigh, load_n = sensed = self.sensors.apply(
+            stamp_ns, (true.knee_rad, true.knee_velocity_rad_s, true.thigh_rad, true_load_n)
+        )
+        if not all(math.isfinite(x) for x in sensed):
+            self.unsensed += 1
+            phase = (self.last.phase if self.last is not None
+                     else PhaseEstimate(0, PHASE_NAMES[0], 0.0, False))
+            return self._done(IblAnswer(stamp_ns, math.nan, phase, sensed))
+        s = KneeSenses(knee, rate, thigh, true.artificial_knee_rad)
         scheme = self.settings.scheme
         if scheme == "impedance":
             c = self.impedance.step(t, s.knee_rad, s.knee_velocity_rad_s, s.thigh_rad, load_n)
@@ -217,7 +246,9 @@ class IblCore:
                 loaded=phase.index in STANCE_PHASES,
             )
             command = e.torque_nm
-        answer = IblAnswer(stamp_ns, command, phase)
+        return self._done(IblAnswer(stamp_ns, command, phase, sensed))
+
+    def _done(self, answer: IblAnswer) -> IblAnswer:
         self.last = answer
         self.answered += 1
         return answer

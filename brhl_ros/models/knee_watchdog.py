@@ -22,7 +22,16 @@ controller fails). The plant's bionic knee does the same, one control period at 
   highest damping ``b_max``; the motor's is zero torque, plus a damping ``L b_safe`` on the knee
   (the plant applies it implicitly:
   :func:`~brhl_ros.models.knee_actuators.implicit_damping_torque_nm`).
-  With ``L`` moving by at most ``h_c / t_r`` per period the hand-over has no jump.
+  With ``L`` moving by at most ``h_c / t_r`` per period the hand-over has no jump;
+- with :attr:`WatchdogParams.flexion_only` (the default) the safe state resists **flexion only**:
+  while the knee extends, the MR damper's share of the safe state is its lowest damping ``b_min``
+  and the motor's safe damping is off (:func:`safe_resists`), so a knee caught flexed in swing
+  still extends for the heel strike, and then holds against buckling. This is the C-Leg 4's
+  stumble-recovery resistance: high flexion resistance with the extension resistance "dropped to
+  a minimum" so that the knee can extend (Ottobock UK, "Stumble recovery"). Measured
+  (``brhl faults``, 100 ms command loss at 75 % of the third bionic cycle, mid-swing): without it
+  the knee stayed flexed into the next stance, its largest deviation from the fault-free run 21.5
+  deg (damper) and 78.2 deg (echo, the artificial knee 74.5 deg).
 """
 
 from __future__ import annotations
@@ -58,6 +67,8 @@ class WatchdogParams:
         The motor knee's damping in the safe state (N m s/rad, >= 0).
     implausible_factor : float
         A command beyond this multiple of the actuator's limit is no command (>= 1).
+    flexion_only : bool
+        Whether the safe state resists flexion only (module docstring).
     """
 
     period_s: float = 0.005
@@ -65,6 +76,7 @@ class WatchdogParams:
     ramp_s: float = WATCHDOG_RAMP_S
     safe_damping_nm_s_per_rad: float = SAFE_MOTOR_DAMPING_NM_S_PER_RAD
     implausible_factor: float = IMPLAUSIBLE_FACTOR
+    flexion_only: bool = True
 
     def __post_init__(self) -> None:
         """Validate the fields (ParameterError quoting the bad value)."""
@@ -106,6 +118,14 @@ def command_is_valid(kind: str, value: float, limit: float, factor: float) -> bo
     if kind == "mr_damper":
         return 0.0 <= value <= factor * limit
     return False
+
+
+def safe_resists(flexion_only: bool, knee_rate_rad_s: float) -> bool:
+    """Return whether the safe state's resistance acts at this knee rate (rad/s, + flexion).
+
+    Always without ``flexion_only``; with it, while the knee flexes or is at rest.
+    """
+    return not flexion_only or knee_rate_rad_s >= 0.0
 
 
 def blend_command(held: float, safe: float, level: float) -> float:

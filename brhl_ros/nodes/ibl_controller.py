@@ -10,7 +10,10 @@ stamped t, once per lockstep cycle:
 - ``/ibl/knee_command`` (IBL_KNEE_COMMAND_LABELS): the knee's command for the plant's actuator,
   N m for ``motor`` (echo, impedance), N m s/rad for ``mr_damper`` (damper);
 - ``/ibl/phase`` (IBL_PHASE_LABELS): the gait phase the scheme acted in, its index and the time in
-  it; the phase's name is the label of the layout's second dimension.
+  it; the phase's name is the label of the layout's second dimension;
+- ``/ibl/sensed`` (IBL_SENSED_LABELS): what the scheme read, the knee's angle and rate, the thigh's
+  angle and the pylon load, which differ from the true ones only under the run's sensor faults
+  (``faults``: brhl_ros.models.sensor_faults; a missing reading is NaN, and the command then too).
 
 Every scheme's parameters are ROS parameters (brhl_ros.params.ibl_controller), validated by the
 laws themselves before they apply, changeable at run time.
@@ -73,12 +76,15 @@ class IblControllerNode(RejectsMalformed, Node):
         pub_qos = topics.loop_publisher_qos()
         self._cmd_pub = self.create_publisher(Float64MultiArray, topics.IBL_KNEE_COMMAND, pub_qos)
         self._phase_pub = self.create_publisher(Float64MultiArray, topics.IBL_PHASE, pub_qos)
+        self._sensed_pub = self.create_publisher(Float64MultiArray, topics.IBL_SENSED, pub_qos)
+        self._sensed_msg = topics.make_layout_msg(topics.IBL_SENSED_LABELS, (0.0,) * 5)
         self._cmd_msg = topics.make_layout_msg(topics.IBL_KNEE_COMMAND_LABELS, (0.0, 0.0))
         self._phase_msg = phase_message(0, 0, 0.0)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos)
         # read from their serialisation (raw subscriptions, :mod:`.control_io`)
-        self._knee_reader = LayoutBytesReader(
-            topics.BIONIC_KNEE_STATE_LABELS, topics.BIONIC_KNEE_STATE
+        self._knee_reader = LayoutBytesReader(  # the command as received: NaN when it was none
+            topics.BIONIC_KNEE_STATE_LABELS, topics.BIONIC_KNEE_STATE,
+            nonfinite=("command", "command_applied"),
         )
         self._load_at = topics.BIONIC_KNEE_STATE_LABELS.index("pylon_load_n")
         self._wrench_reader = WrenchBytesReader(topics.ARTIFICIAL_FOOT_WRENCH)
@@ -113,6 +119,7 @@ class IblControllerNode(RejectsMalformed, Node):
         if arrival is Arrival.REPEAT:  # a re-sent state (start-up): the same answer again
             self._cmd_pub.publish(self._cmd_msg)
             self._phase_pub.publish(self._phase_msg)
+            self._sensed_pub.publish(self._sensed_msg)
         elif arrival is Arrival.DUPLICATE:  # re-sent while it waits: say for what
             waiting = self.core.waiting(
                 topics.JOINT_STATES, topics.BIONIC_KNEE_STATE, topics.ARTIFICIAL_FOOT_WRENCH
@@ -146,6 +153,10 @@ class IblControllerNode(RejectsMalformed, Node):
             self._cmd_pub.publish(self._cmd_msg)
             self._phase_msg = phase_message(a.stamp_ns, a.phase.index, a.phase.time_in_phase_s)
             self._phase_pub.publish(self._phase_msg)
+            d = self._sensed_msg.data
+            for i, x in enumerate((float(a.stamp_ns), *a.sensed)):
+                d[i] = x
+            self._sensed_pub.publish(self._sensed_msg)
 
 
 def main(args=None) -> None:

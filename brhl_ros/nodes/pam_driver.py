@@ -32,12 +32,14 @@ from rclpy.node import Node
 from .. import topics
 from ..errors import BrhlError, MessageError
 from ..loop.driver import DriverCore, PamChain, driver_settings
+from ..loop.faults import valve_alarm_entries
 from ..loop.lockstep import Arrival
 from ..models.antagonistic import DEFAULT_KNEE_JOINT
 from ..params.pam_driver import PARAMS
 from ..rigs import RIG_JOINTS
 from .control_io import JointStateBytesReader, RejectsMalformed, serialized_layout
 from .declare import declare_params
+from .diagnostics import DiagnosticsPublisher
 from .runtime import run_node
 
 
@@ -71,6 +73,7 @@ class PamDriverNode(RejectsMalformed, Node):
         self._pam = serialized_layout(topics.PAM_PRESSURE_LABELS)
         self._hip_data = self._hip.data()
         self._pam_data = self._pam.data()
+        self._diagnostics = DiagnosticsPublisher(self, "pam_driver")
         sub = self.create_subscription
         sub(JointState, topics.JOINT_STATES, self._on_state, qos, raw=True)
         sub(JointState, topics.JOINT_COMMANDS, self._on_command, qos, raw=True)
@@ -139,6 +142,8 @@ class PamDriverNode(RejectsMalformed, Node):
             )
             self._pam_data = self._pam.data()
             self._pam_pub.publish(self._pam_data)
+            if self.core.chain.faults:  # the valves' alarm (only a faulty valve can raise it)
+                self._diagnostics.send(answer.stamp_ns, valve_alarm_entries(self.core.chain))
 
 
 def main(args=None) -> None:

@@ -22,6 +22,7 @@ from typing import Any, Callable, Mapping
 from .. import topics
 from ..errors import MessageError
 from ..loop.biped_plant import BipedPlant
+from ..loop.faults import diagnostic_entries
 from ..loop.plant import HangingPlant
 from ..loop.plants import make_plant
 from ..rigs import Rig
@@ -31,6 +32,7 @@ from .control_io import (
     serialized_layout,
     serialized_wrench_stamped,
 )
+from .diagnostics import DiagnosticsPublisher
 from .markers import WalkMarkers
 
 
@@ -166,7 +168,7 @@ class BipedIO(CommandIO):
             topics.IBL_KNEE_COMMAND_LABELS, topics.IBL_KNEE_COMMAND, nonfinite=("command",)
         )
         self._markers = WalkMarkers()
-        self._diagnostics = KneeDiagnostics(node)
+        self._diagnostics = DiagnosticsPublisher(node, "bionic_knee")
         self._marker_period_ns = int(round(topics.MARKER_PERIOD_S * 1e9))
         self._next_marker_ns = 0
         sub = node.create_subscription
@@ -219,7 +221,7 @@ class BipedIO(CommandIO):
              plant.lost_commands, sim.knee.watchdog.trips, sim.knee.watchdog.level),
         )
         self._knee_pub.publish(self._knee.data())
-        self._diagnostics.send(t, plant)
+        self._diagnostics.send(t, diagnostic_entries(t, plant))
         self._feet.set(0, feet_state_values(t, st, sim.feet_points()))
         self._feet_pub.publish(self._feet.data())
         self._rig.set(
@@ -237,46 +239,6 @@ class BipedIO(CommandIO):
         if t >= self._next_marker_ns:
             self._next_marker_ns = t + self._marker_period_ns
             self._marker_pub.publish(self._markers.update(sim, t))
-
-
-class KneeDiagnostics:
-    """``/diagnostics`` of the walking rig: the bionic knee's watchdog, the ROS convention.
-
-    One ``DiagnosticArray`` stamped t every control period in which the watchdog is active
-    (:func:`brhl_ros.loop.faults.diagnostic_entries`), and one more when it is over (level OK);
-    nothing while all is well.
-    """
-
-    def __init__(self, node) -> None:
-        from diagnostic_msgs.msg import DiagnosticArray
-
-        self._cls = DiagnosticArray
-        self._pub = node.create_publisher(
-            DiagnosticArray, topics.DIAGNOSTICS, topics.loop_publisher_qos()
-        )
-        self._active = False
-
-    def send(self, t: int, plant: BipedPlant) -> None:
-        """Publish the period's diagnostics at ``t`` (ns) if something is, or just was, active."""
-        from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-
-        from ..loop.faults import diagnostic_entries
-
-        entries = diagnostic_entries(t, plant)
-        active = any(level > 0 for level, *_ in entries)
-        if not (active or self._active):
-            return
-        self._active = active
-        msg = self._cls()
-        msg.header.stamp = topics.ns_to_stamp(t)
-        msg.status = [
-            DiagnosticStatus(
-                level=bytes([level]), name=name, message=message, hardware_id="bionic_knee",
-                values=[KeyValue(key=k, value=v) for k, v in values],
-            )
-            for level, name, message, values in entries
-        ]
-        self._pub.publish(msg)
 
 
 def feet_state_values(t: int, state, feet) -> list[float]:

@@ -201,6 +201,10 @@ PARAMS += tuple(
 )
 PARAMS += _specs_of("echo", EchoParams(), "echo control")
 PARAMS += _impedance_specs() + _damper_specs()
+PARAMS += (
+    ParamSpec("faults", [], "the run's faults, starts in seconds (brhl_ros.loop.faults; brhl run "
+              "--fault): the sensor faults act on what this controller reads", read_only=True),
+)
 
 
 def phase_params(values: Mapping[str, Any]) -> PhaseParams:
@@ -255,11 +259,25 @@ def damper_params(values: Mapping[str, Any]) -> DamperParams:
     )
 
 
+def sensor_fault_params(values: Mapping[str, Any]):
+    """Return the sensor faults of the ``faults`` list (starts in seconds), severities in SI.
+
+    Raises
+    ------
+    ConfigError
+        A bad spec, or a gait-event start (this node has no cadence to place it).
+    """
+    from ..loop.faults import check_faults, sensor_faults
+
+    return sensor_faults(check_faults(values.get("faults", []), math.inf))
+
+
 def validate_params(values: Mapping[str, Any]) -> str | None:
     """Return why a full parameter set is refused (the laws' own checks), or None."""
-    for build in (phase_params, echo_params, contact_params, impedance_params, damper_params):
+    for build in (phase_params, echo_params, contact_params, impedance_params, damper_params,
+                  sensor_fault_params):
         try:
             build(values)
-        except ParameterError as exc:
+        except (ParameterError, ConfigError) as exc:
             return str(exc)
     return None

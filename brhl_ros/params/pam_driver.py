@@ -67,6 +67,8 @@ PARAMS = (
     ParamSpec(
         "period_s", 0.005, "control period (one valve update per command)", "s", min=1e-4, max=0.1
     ),
+    ParamSpec("faults", [], "the run's faults, starts in seconds (brhl_ros.loop.faults; brhl run "
+              "--fault): the valve faults act on the muscles' pressures", read_only=True),
 )
 
 

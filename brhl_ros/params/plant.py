@@ -290,6 +290,9 @@ BIPED_PARAMS = (
     _b("watchdog.implausible_factor", _WATCHDOG.implausible_factor,
        "bionic knee's watchdog: a command beyond this multiple of the actuator's limit (motor "
        "torque, MR damper b_max; a negative damping) is no command", min=1.0, max=1.0e6),
+    _b("watchdog.safe_flexion_only", _WATCHDOG.flexion_only,
+       "bionic knee's watchdog: the safe state resists flexion only, so that a knee caught flexed "
+       "in swing still extends (the C-Leg 4's stumble-recovery resistance); false: both ways"),
     _b("solver_iterations", _BIPED.solver_iterations, "constraint-solver iterations per step",
        min=1, max=1000),
     _b("inner_iterations", _BIPED.inner_iterations,
@@ -418,9 +421,11 @@ def biped_settings(values: Mapping[str, Any]) -> BipedSettings:
             ramp_s=float(b["watchdog.ramp_s"]),
             safe_damping_nm_s_per_rad=float(b["watchdog.safe_damping_nm_s_per_rad"]),
             implausible_factor=float(b["watchdog.implausible_factor"]),
+            flexion_only=bool(b["watchdog.safe_flexion_only"]),
         ),
     )
     return BipedSettings(
+        gui=bool(values["gui"]),
         physics_dt_s=float(values["physics_dt_s"]),
         solver_iterations=int(b["solver_iterations"]),
         inner_iterations=int(b["inner_iterations"]),

@@ -120,6 +120,8 @@ class ProstheticKneeSettings:
 class BipedSettings:
     """Everything :class:`~brhl_ros.sim.biped_sim.BipedSim` is run with (module docstring)."""
 
+    #: open PyBullet's window, framed on the rig and following it (:mod:`.viewer`)
+    gui: bool = False
     physics_dt_s: float = 0.001
     solver_iterations: int = 15
     inner_iterations: int = 5

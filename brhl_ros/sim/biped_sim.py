@@ -180,9 +180,15 @@ class BipedSim:
                 f"URDF file ({path}) does not exist (generate it with "
                 f"`brhl urdf --rig biped --out {path}`)"
             )
-        self._cid = cid = p.connect(p.DIRECT)
+        from .viewer import WalkView, connect
+
+        self._cid = cid = connect(p, s.gui)
+        #: the window's view (``settings.gui``), None when headless
+        self.viewer: WalkView | None = None
         try:
             self._load(p, cid, path, s, g, leg)
+            if s.gui:
+                self.viewer = WalkView(p, cid)
         except BaseException:
             p.disconnect(physicsClientId=cid)
             raise
@@ -347,6 +353,9 @@ class BipedSim:
         self.height_profile: Callable[[float], tuple[float, float]] | None = None
         #: the fore-aft guidance's set point beside the belt's steady travel: t (s) -> (m, m/s)
         self.pace_profile: Callable[[float], tuple[float, float]] | None = None
+        #: external forces for the next period (perturbations): ``(link, (fx, fz))`` in N, world
+        #: frame, applied at the link's centre of mass at every physics step
+        self.external_forces: list[tuple[str, tuple[float, float]]] = []
         #: the belt's speed (m/s); a settings value of None leaves it 0 until the walking
         #: reference sets it (:func:`brhl_ros.loop.biped_plant.biped_plant`)
         self.belt_speed_m_s = 0.0 if s.belt_speed_m_s is None else s.belt_speed_m_s
@@ -497,6 +506,8 @@ class BipedSim:
         support = fore_aft = pylon = knee_torque = 0.0
         z_target = 0.0
         step = self.step_count
+        pushes = self._external_forces()
+        apply_force, world = p.applyExternalForce, p.WORLD_FRAME
         for _ in range(n_steps):
             drive_js, shank_js, ankle_js, knee_js, pad_a, pad_b, x_js, z_js, cell_js = get_states(
                 body, ix, physicsClientId=cid
@@ -543,6 +554,8 @@ class BipedSim:
                     body, bionic_knee, velocity_mode, targetVelocity=0.0,
                     force=knee.brake_bound_nm(knee_js[1]), physicsClientId=cid,
                 )
+            for link, force, at in pushes:  # PyBullet clears external forces after each step
+                apply_force(body, link, force, at, world, physicsClientId=cid)
             step_sim(physicsClientId=cid)
             for c in contacts(body, floor, physicsClientId=cid):
                 k = foot_of.get(c[3])
@@ -595,6 +608,19 @@ class BipedSim:
         self.read()
         self._check_collapse()
         return st
+
+    def _external_forces(self) -> list[tuple[int, tuple[float, float, float], tuple]]:
+        """Return this period's external forces as ``(link, force, world point)``.
+
+        The point is the link's centre of mass at the period's start (a link moves a few mm in a
+        control period).
+        """
+        out = []
+        for name, (fx, fz) in self.external_forces:
+            link = self.link_index[name]
+            com = self._p.getLinkState(self.body, link, physicsClientId=self._cid)[0]
+            out.append((link, (fx, 0.0, fz), com))
+        return out
 
     def _feet_forces(self, acc, n_steps: int) -> list[tuple[float, float, float]]:
         """Turn the period's summed contact forces into each foot's force-plate reading.

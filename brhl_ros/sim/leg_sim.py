@@ -48,8 +48,7 @@ torque is ``T_knee = T_drive / (d knee / d theta)`` (virtual work,
 from __future__ import annotations
 
 import math
-import os
-import sys
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import ParameterError
@@ -169,10 +168,9 @@ class LegSim:
             raise ParameterError(
                 f"URDF file ({path}) does not exist (generate it with `brhl urdf --out {path}`)"
             )
-        if s.gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
-            # PyBullet's window would end the whole process on a failed X connection
-            raise ParameterError("gui (true) needs a display, but DISPLAY is not set")
-        self._cid = cid = p.connect(p.GUI if s.gui else p.DIRECT)
+        from .viewer import HANGING_VIEW, connect, frame
+
+        self._cid = cid = connect(p, s.gui)
         try:
             p.resetSimulation(physicsClientId=cid)
             p.setGravity(0.0, 0.0, -s.gravity_m_s2, physicsClientId=cid)
@@ -212,6 +210,8 @@ class LegSim:
                 )
             self.joint_index = {n: joints[n] for n in SIM_JOINTS}
             self.link_index = links
+            if s.gui:  # the leg framed from its side, the debug panels off
+                frame(p, cid, replace(HANGING_VIEW, target_m=(0.0, 0.0, s.hip_height_m - 0.45)))
             self._idx = [joints[n] for n in SIM_JOINTS]
             for link in range(-1, p.getNumJoints(body, physicsClientId=cid)):
                 p.changeDynamics(

@@ -21,8 +21,9 @@ The laws are :mod:`brhl_ros.models.knee_actuators` (passive, motor, MR damper). 
   command is no command (counted, not applied); once per control period :meth:`watch` is told
   whether the period had a valid command, and the actuator gets the blend of the held command and
   the safe one (the MR damper's ``b_max``; the motor's zero torque, with the damping
-  ``L b_safe`` added to its torque, implicitly). Without a trip (``L`` = 0) the command reaches
-  the law exactly as it arrived.
+  ``L b_safe`` added to its torque, implicitly), against flexion only by default (an extending
+  knee meets the damper's ``b_min`` share, no motor damping). Without a trip (``L`` = 0) the
+  command reaches the law exactly as it arrived.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ import math
 
 from ..models.bumper import bumper_torque_nm
 from ..models.knee_actuators import implicit_damping_torque_nm, make_knee_actuator
-from ..models.knee_watchdog import KneeWatchdog, blend_command, command_is_valid
+from ..models.knee_watchdog import KneeWatchdog, blend_command, command_is_valid, safe_resists
 from .biped_settings import ProstheticKneeSettings
 
 
@@ -176,7 +177,9 @@ class ProstheticKnee:
         if self.brake:
             t = 0.0
         level = self.watchdog.level
-        if level > 0.0 and not self.brake and self._stop:  # the motor's safe damping
+        wd = self.settings.watchdog
+        if (level > 0.0 and not self.brake and self._stop  # the motor's safe damping
+                and safe_resists(wd.flexion_only, knee_rate_rad_s)):
             t += implicit_damping_torque_nm(
                 level * self.settings.watchdog.safe_damping_nm_s_per_rad, knee_rate_rad_s,
                 self.dt_s, self.inertia_kg_m2, self._limit,
@@ -198,9 +201,18 @@ class ProstheticKnee:
         return t
 
     def brake_bound_nm(self, knee_rate_rad_s: float) -> float:
-        """Return the MR brake's force bound for the next step, ``min(b |w|, T_max)`` (N m)."""
+        """Return the MR brake's force bound for the next step, ``min(b |w|, T_max)`` (N m).
+
+        While the watchdog's safe state has a share ``L`` and resists flexion only, an extending
+        knee meets ``min(b, (1 - L) u + L b_min)``: the safe state's share at the lowest damping
+        (:func:`~brhl_ros.models.knee_watchdog.safe_resists`).
+        """
         law = self.law
         b = float(getattr(law, "damping_nm_s_per_rad", 0.0))
+        level = self.watchdog.level
+        if level > 0.0 and not safe_resists(self.settings.watchdog.flexion_only, knee_rate_rad_s):
+            b_min = self.settings.mr_damper.b_min_nm_s_per_rad
+            b = min(b, blend_command(self._held, b_min, level))
         bound = b * abs(knee_rate_rad_s)
         limit = self.settings.mr_damper.torque_limit_nm
         return limit if bound > limit else bound

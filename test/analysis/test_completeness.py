@@ -15,6 +15,8 @@ def test_a_topic_with_fewer_messages_than_cycles_is_named_with_its_count():
 
 
 def test_topics_that_are_not_one_per_cycle_are_not_checked():
-    """The reference, the status, the markers and the start trigger are never incomplete."""
-    topics = [T.GAIT_REFERENCE, T.PLANT_STATUS, T.MARKERS, T.START]
+    """Topics not sent once per cycle (diagnostics among them) are never incomplete."""
+    # The reference, the status, the markers, the start trigger and the diagnostics (sent only
+    # while a fault or the watchdog is active) are never incomplete.
+    topics = [T.GAIT_REFERENCE, T.PLANT_STATUS, T.MARKERS, T.START, T.DIAGNOSTICS]
     assert incomplete_topics({}, 915, topics) == {}

@@ -92,3 +92,36 @@ def test_a_directory_that_is_not_a_run_is_one_line_naming_it(runs, tmp_path, cap
     err = capsys.readouterr().err.strip()
     assert err == (f"brhl compare: error: {empty}: not a run (no bag/ directory and no bag "
                    "in it)")
+
+
+def _suite(path, scheme, dev, rejoin, collapsed=False):
+    """Write a brhl faults directory holding one command-loss row at the swing moment."""
+    import json
+
+    path.mkdir(parents=True)
+    row = {"spec": "command_loss:knee@3.428571429+0.1,at=bionic_hs3+75%", "moment": "swing",
+           "response": {"bionic_knee_deviation_deg": dev, "strides_to_rejoin": rejoin,
+                        "collapsed": collapsed}}
+    (path / "faults.json").write_text(json.dumps({"scheme": scheme, "faults": [row]}))
+    return path
+
+
+def test_suites_compare_fault_by_fault(tmp_path, capsys):
+    """Comparing two suites gives one row per fault and a column per suite."""
+    # Two brhl faults directories: one row per fault and moment, each suite's knee deviation
+    # and the stride its knee is back in (or -), a collapse said; the CSV beside them.
+    a = _suite(tmp_path / "echo", "echo", 29.08, 2)
+    b = _suite(tmp_path / "damper", "damper", 2.79, None, collapsed=True)
+    assert main(["compare", str(a), str(b)]) == 0
+    with open(tmp_path / "faults_compare.csv", newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[1] == ["command_loss:knee", "swing", "29.08 / 2", "2.79 / - collapsed"]
+    assert "command_loss:knee" in capsys.readouterr().out
+
+
+def test_a_suite_among_runs_is_refused(tmp_path, runs, capsys):
+    """A brhl faults directory mixed with runs: one line naming it, exit 2."""
+    s = _suite(tmp_path / "echo", "echo", 1.0, 1)
+    assert main(["compare", str(runs / "full"), str(s)]) == 2
+    err = capsys.readouterr().err
+    assert str(s) in err and "compare suites with suites" in err and err.count("\n") == 1

@@ -117,3 +117,46 @@ def test_a_waiting_state_names_the_inputs_its_scheme_lacks():
     impedance.add_state(0, STANDING)
     w = impedance.waiting("/s", "/load", "/foot")
     assert w is not None and w.lacking == ("/load",)
+
+
+def test_the_answer_carries_what_the_scheme_read_under_a_sensor_fault():
+    """The answer carries what the scheme read, and acts on it, under a sensor bias."""
+    # A 5 deg bias on the knee angle: the answer's sensed knee is the true one plus 5 deg, the
+    # other readings are true, and the impedance torque is the law's at the biased angle.
+    plain = core("impedance")
+    biased = core("impedance", faults=["sensor_bias:knee_angle@0+1,offset=5"])
+    seen = STANDING._replace(knee_rad=STANDING.knee_rad + math.radians(5.0))
+    plain.add_state(0, seen)
+    (want,) = plain.add_load(0, 300.0)
+    biased.add_state(0, STANDING)
+    (got,) = biased.add_load(0, 300.0)
+    assert got.sensed == pytest.approx(
+        (seen.knee_rad, STANDING.knee_velocity_rad_s, STANDING.thigh_rad, 300.0), abs=1e-15)
+    assert got.command == want.command
+
+
+def test_a_missing_reading_answers_nan_and_leaves_the_law_untouched():
+    """A missing reading answers NaN, is counted, and leaves the law untouched."""
+    # A pylon-load dropout over the second stamp answers NaN there (no command, the
+    # watchdog's), counts it, and the third stamp's command is the one a core that never saw
+    # the second gives.
+    faulty = core("damper", faults=["sensor_dropout:pylon_load@0.004+0.002"])
+    clean = core("damper")
+    for c in (faulty, clean):
+        c.add_state(0, STANDING)
+        c.add_load(0, 300.0)
+    faulty.add_state(P, STANDING)
+    (lost,) = faulty.add_load(P, 300.0)
+    assert math.isnan(lost.command) and math.isnan(lost.sensed[3]) and faulty.unsensed == 1
+    (after,) = (faulty.add_state(2 * P, STANDING), faulty.add_load(2 * P, 300.0))[1]
+    clean.add_state(2 * P, STANDING)
+    (want,) = clean.add_load(2 * P, 300.0)
+    assert after.command == want.command and after.phase == want.phase
+
+
+def test_a_heel_strike_start_is_refused_by_the_controller_alone():
+    """The controller has no cadence: a fault starting at a heel strike is refused, naming it."""
+    from brhl_ros.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="bionic_hs1"):
+        core("echo", faults=["sensor_noise:knee_angle@bionic_hs1+0.1"])

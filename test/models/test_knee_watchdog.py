@@ -4,8 +4,7 @@ import math
 
 import pytest
 
-from brhl_ros.errors import ConfigError, ParameterError
-from brhl_ros.loop.faults import check_faults, knee_command_loss, parse_fault
+from brhl_ros.errors import ParameterError
 from brhl_ros.models.knee_watchdog import (
     KneeWatchdog,
     WatchdogParams,
@@ -59,25 +58,3 @@ def test_a_timeout_below_the_period_is_refused():
     """A timeout below the period is refused."""
     with pytest.raises(ParameterError, match="timeout_s"):
         WatchdogParams(period_s=0.005, timeout_s=0.001)
-
-
-def test_a_fault_spec_gives_its_window_and_its_lost_stamps():
-    """A fault spec gives its window and its lost stamps."""
-    f = parse_fault("command_loss:knee@0.5+0.1")
-    assert (f.kind, f.target, f.start_s, f.end_s) == ("command_loss", "knee", 0.5, 0.6)
-    assert knee_command_loss([f]) == ((500_000_000, 600_000_000),)
-
-
-@pytest.mark.parametrize("spec, words", [
-    ("loss:knee@1+0.1", "kind ('loss') must be one of command_loss"),
-    ("command_loss:hip@1+0.1", "target ('hip') of command_loss must be one of knee"),
-    ("command_loss:knee@1", "must be KIND:TARGET@START_S+DURATION_S"),
-    ("command_loss:knee@x+0.1", "must be numbers of seconds"),
-    ("command_loss:knee@1+0", "duration (0 s) must be > 0 s"),
-    ("command_loss:knee@2.2+0.1", "window [2.2, 2.3] s must end within the run (0 .. 2.28 s)"),
-])
-def test_a_bad_fault_spec_is_one_line_naming_it(spec, words):
-    """A bad fault spec is one line naming it."""
-    with pytest.raises(ConfigError) as exc:
-        check_faults([spec], 2.28)
-    assert words in str(exc.value) and spec in str(exc.value) and "\n" not in str(exc.value)

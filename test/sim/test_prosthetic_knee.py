@@ -46,3 +46,37 @@ def test_a_negative_spring_is_refused_quoting_it():
         ProstheticKneeSettings(kind="mr_damper", mr_assist_stiffness_nm_per_rad=-1.0)
     with pytest.raises(ParameterError, match="nan"):
         ProstheticKneeSettings(kind="mr_damper", mr_assist_stiffness_nm_per_rad=math.nan)
+
+
+def _tripped(kind: str, flexion_only: bool = True) -> ProstheticKnee:
+    """Return a knee fully in its watchdog's safe state (a step ramp, a one-period timeout)."""
+    from brhl_ros.models.knee_watchdog import WatchdogParams
+
+    wd = WatchdogParams(period_s=0.005, timeout_s=0.005, ramp_s=0.0, flexion_only=flexion_only)
+    knee = ProstheticKnee(ProstheticKneeSettings(kind=kind, watchdog=wd), DT, 0.2)
+    assert knee.watch(False) == 1.0
+    return knee
+
+
+def test_the_safe_mr_damper_resists_flexion_at_b_max_and_extension_at_b_min():
+    """The safe MR damper resists flexion at b_max and extension at b_min."""
+    # Fully safe: a flexing knee's brake bound is b_max |w|, an extending one's b_min |w|; with
+    # flexion_only off both are b_max |w|.
+    knee = _tripped("mr_damper")
+    s = knee.settings.mr_damper
+    knee.law.step(10.0, 0.3, 0.0, 0.0, 0.2)  # the damping's lag settled at the safe command
+    assert knee.brake_bound_nm(1.0) == pytest.approx(min(s.b_max_nm_s_per_rad, s.torque_limit_nm))
+    assert knee.brake_bound_nm(-1.0) == pytest.approx(s.b_min_nm_s_per_rad)
+    both = _tripped("mr_damper", flexion_only=False)
+    both.law.step(10.0, 0.3, 0.0, 0.0, 0.2)
+    assert both.brake_bound_nm(-1.0) == pytest.approx(knee.brake_bound_nm(1.0))
+
+
+def test_the_safe_motor_damps_flexion_only():
+    """The safe motor knee damps flexion only."""
+    # Fully safe, the motor's torque is its implicit safe damping against a flexing knee and 0
+    # against an extending one (away from the stop).
+    knee = _tripped("motor")
+    assert knee.torque(0.5, 1.0) < 0.0
+    assert knee.torque(0.5, -1.0) == 0.0
+    assert _tripped("motor", flexion_only=False).torque(0.5, -1.0) > 0.0
