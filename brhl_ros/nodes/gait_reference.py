@@ -18,6 +18,7 @@ from rclpy.node import Node
 from .. import topics
 from .control_io import new_joint_state, set_stamp
 from .declare import declare_params
+from .lockstep_node import LockstepNode
 from .runtime import run_node
 
 from ..loop.reference import ReferenceSchedule
@@ -25,7 +26,7 @@ from ..params.gait_reference import PARAMS, build_reference, validate_params
 from ..rigs import RIG_JOINTS, Rig
 
 
-class GaitReferenceNode(Node):
+class GaitReferenceNode(LockstepNode, Node):
     """Publishes the gait reference ahead of each /clock tick (brhl_ros.loop.reference)."""
 
     def __init__(self, **kwargs) -> None:
@@ -69,9 +70,7 @@ class GaitReferenceNode(Node):
                 )
 
     def _on_change(self, changed) -> None:
-        values = dict(self.params.values)
-        values.update(changed)
-        self._configure(values)  # the new schedule starts at the next clock
+        self._configure(self.merged(changed))  # the new schedule starts at the next clock
 
     def _on_clock(self, msg) -> None:
         msg_out, pub = self._msg, self._pub

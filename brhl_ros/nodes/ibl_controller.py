@@ -26,18 +26,16 @@ import sys
 from rclpy.node import Node
 
 from .. import topics
-from ..errors import BrhlError
 from ..loop.ibl import IblCore, KneeSenses, ibl_settings
-from ..loop.lockstep import Arrival
 from ..models.gait_phase import PHASE_NAMES
 from ..params.ibl_controller import PARAMS, validate_params
 from .control_io import (
     JointStateReader,
     LayoutBytesReader,
-    RejectsMalformed,
     WrenchBytesReader,
 )
 from .declare import declare_params
+from .lockstep_node import LockstepNode
 from .runtime import run_node
 
 #: The joints the prosthesis reads from /joint_states (the thigh's angle is the bionic hip's plus
@@ -59,7 +57,7 @@ def phase_message(stamp_ns: int, index: int, time_in_phase_s: float):
     return msg
 
 
-class IblControllerNode(RejectsMalformed, Node):
+class IblControllerNode(LockstepNode, Node):
     """The prosthesis controller as a ROS node (see the module docstring)."""
 
     def __init__(self, **kwargs) -> None:
@@ -102,49 +100,43 @@ class IblControllerNode(RejectsMalformed, Node):
         return self.core.answered
 
     def _on_change(self, changed) -> None:
-        merged = dict(self.params.values)
-        merged.update(changed)
-        self.core.configure(ibl_settings(merged))
+        self.core.configure(ibl_settings(self.merged(changed)))
 
     def _on_state(self, msg) -> None:
-        try:
+        def add():
             stamp_ns, pos, vel = self._reader.read(msg)
             knee, hip, artificial_knee = pos
             pitch = self._pitch.read(msg)[1][0] if topics.PELVIS_PITCH in msg.name else 0.0
             senses = KneeSenses(knee, vel[0], pitch + hip, artificial_knee)
-            arrival, answers = self.core.add_state(stamp_ns, senses)
-        except BrhlError as exc:
-            self._reject(exc)
+            return self.core.add_state(stamp_ns, senses)
+
+        got = self.take(add)
+        if got is None:
             return
-        if arrival is Arrival.REPEAT:  # a re-sent state (start-up): the same answer again
-            self._cmd_pub.publish(self._cmd_msg)
-            self._phase_pub.publish(self._phase_msg)
-            self._sensed_pub.publish(self._sensed_msg)
-        elif arrival is Arrival.DUPLICATE:  # re-sent while it waits: say for what
-            waiting = self.core.waiting(
-                topics.JOINT_STATES, topics.BIONIC_KNEE_STATE, topics.ARTIFICIAL_FOOT_WRENCH
-            )
-            if waiting is not None:
-                self.get_logger().warning(waiting.describe())
+        arrival, answers = got
+        self.answer_arrival(arrival, self._republish, lambda: self.core.waiting(
+            topics.JOINT_STATES, topics.BIONIC_KNEE_STATE, topics.ARTIFICIAL_FOOT_WRENCH
+        ))
         self._publish(answers)
+
+    def _republish(self) -> None:
+        self._cmd_pub.publish(self._cmd_msg)
+        self._phase_pub.publish(self._phase_msg)
+        self._sensed_pub.publish(self._sensed_msg)
 
     def _on_knee_state(self, msg) -> None:
-        try:
+        def add():
             values = self._knee_reader.read(msg)
-            answers = self.core.add_load(int(values[0]), values[self._load_at])
-        except BrhlError as exc:
-            self._reject(exc)
-            return
-        self._publish(answers)
+            return self.core.add_load(int(values[0]), values[self._load_at])
+
+        self._publish(self.take(add) or [])
 
     def _on_foot_wrench(self, msg) -> None:
-        try:
+        def add():
             stamp_ns, force, _ = self._wrench_reader.read(msg)
-            answers = self.core.add_foot_force(stamp_ns, force[2])
-        except BrhlError as exc:
-            self._reject(exc)
-            return
-        self._publish(answers)
+            return self.core.add_foot_force(stamp_ns, force[2])
+
+        self._publish(self.take(add) or [])
 
     def _publish(self, answers) -> None:
         for a in answers:

@@ -30,20 +30,20 @@ import sys
 from rclpy.node import Node
 
 from .. import topics
-from ..errors import BrhlError, MessageError
+from ..errors import MessageError
 from ..loop.driver import DriverCore, PamChain, driver_settings
 from ..loop.faults import valve_alarm_entries
-from ..loop.lockstep import Arrival
 from ..models.antagonistic import DEFAULT_KNEE_JOINT
 from ..params.pam_driver import PARAMS
 from ..rigs import RIG_JOINTS
-from .control_io import JointStateBytesReader, RejectsMalformed, serialized_layout
+from .control_io import JointStateBytesReader, serialized_layout
 from .declare import declare_params
+from .lockstep_node import LockstepNode
 from .diagnostics import DiagnosticsPublisher
 from .runtime import run_node
 
 
-class PamDriverNode(RejectsMalformed, Node):
+class PamDriverNode(LockstepNode, Node):
     """Knee torque -> muscle pressures, hip torque passed through."""
 
     def __init__(self, **kwargs) -> None:
@@ -84,42 +84,41 @@ class PamDriverNode(RejectsMalformed, Node):
         return self.core.answered
 
     def _on_change(self, changed) -> None:
-        merged = dict(self.params.values)
-        merged.update(changed)
-        self.core.chain.configure(driver_settings(merged, self._max_pa))
+        self.core.chain.configure(driver_settings(self.merged(changed), self._max_pa))
 
     def _on_state(self, msg) -> None:
-        try:
+        def add():
             stamp_ns, pos, _ = self._drive_reader.read(msg)
-            resent = stamp_ns == self.core.newest_state_ns
-            answers = self.core.add_state(stamp_ns, pos[0])
-        except BrhlError as exc:
-            self._reject(exc)
+            return stamp_ns == self.core.newest_state_ns, self.core.add_state(stamp_ns, pos[0])
+
+        got = self.take(add)
+        if got is None:
             return
+        resent, answers = got
         if resent:  # the plant's re-sent start state: waiting for its command, if unanswered
-            self._log_waiting()
+            self.log_waiting(self._waiting())
         self._publish_all(answers)
 
-    def _log_waiting(self) -> None:
-        waiting = self.core.waiting(topics.JOINT_STATES, topics.JOINT_COMMANDS)
-        if waiting is not None:
-            self.get_logger().warning(waiting.describe())
+    def _waiting(self):
+        return self.core.waiting(topics.JOINT_STATES, topics.JOINT_COMMANDS)
 
     def _on_command(self, msg) -> None:
-        try:
+        def add():
             stamp_ns, _, _ = self._cmd_reader.read(msg)
             efforts = self._cmd_reader.efforts(msg)
             n = self._n_hips
-            arrival, answers = self.core.add_command(stamp_ns, tuple(efforts[:n]), efforts[n])
-        except BrhlError as exc:
-            self._reject(exc)
+            return self.core.add_command(stamp_ns, tuple(efforts[:n]), efforts[n])
+
+        got = self.take(add)
+        if got is None:
             return
-        if arrival is Arrival.REPEAT:  # a re-sent command (start-up): the same answer again
-            self._hip_pub.publish(self._hip_data)
-            self._pam_pub.publish(self._pam_data)
-        elif arrival is Arrival.DUPLICATE:  # re-sent while it waits for its state
-            self._log_waiting()
+        arrival, answers = got
+        self.answer_arrival(arrival, self._republish, self._waiting)
         self._publish_all(answers)
+
+    def _republish(self) -> None:
+        self._hip_pub.publish(self._hip_data)
+        self._pam_pub.publish(self._pam_data)
 
     def _publish_all(self, answers) -> None:
         dropped = self.core.dropped_ns

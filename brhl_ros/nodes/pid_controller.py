@@ -39,27 +39,25 @@ import sys
 from rclpy.node import Node
 
 from .. import topics
-from ..errors import BrhlError
 from ..loop.controller import (
     ControllerCore,
     controller_settings,
     rig_feedforward,
     stance_loads,
 )
-from ..loop.lockstep import Arrival
 from ..params.pid_controller import GAIN_PREFIX, PARAMS, validate_params
 from ..rigs import RIG_JOINTS, Rig
 from .control_io import (
     JointStateBytesReader,
-    RejectsMalformed,
     WrenchBytesReader,
     serialized_joint_state,
 )
 from .declare import declare_params
+from .lockstep_node import LockstepNode
 from .runtime import run_node
 
 
-class PidControllerNode(RejectsMalformed, Node):
+class PidControllerNode(LockstepNode, Node):
     """The rig's joint PIDs between /joint_states, /gait/reference and /joint_commands."""
 
     def __init__(self, **kwargs) -> None:
@@ -120,54 +118,46 @@ class PidControllerNode(RejectsMalformed, Node):
         return self.core.answered
 
     def _on_change(self, changed) -> None:
-        merged = dict(self.params.values)
-        merged.update(changed)
         # validated before it applies
-        self.core.configure(controller_settings(merged, self._prefixes))
+        self.core.configure(controller_settings(self.merged(changed), self._prefixes))
 
     def _on_reference(self, msg) -> None:
-        try:
-            stamp_ns, pos, vel = self._ref_reader.read(msg)
-            answers = self.core.add_reference(stamp_ns, pos, vel)
-        except BrhlError as exc:
-            self._reject(exc)
-            return
-        for answer in answers:
+        answers = self.take(lambda: self.core.add_reference(*self._ref_reader.read(msg)))
+        for answer in answers or ():
             self._publish(answer)
 
     def _on_wrench(self, index: int, msg) -> None:
         if not self._loads:
             return
-        try:
-            stamp_ns, force, torque = self._wrench_readers[index].read(msg)
-        except BrhlError as exc:
-            self._reject(exc)
+        got = self.take(lambda: self._wrench_readers[index].read(msg))
+        if got is None:
             return
+        stamp_ns, force, torque = got
         for answer in self.core.add_load(stamp_ns, index, (force[0], force[2], torque[1])):
             self._publish(answer)
 
     def _on_state(self, msg) -> None:
-        try:
+        def add():
             stamp_ns, pos, vel = self._state_reader.read(msg)
             n = self._n
             extra = [x for pair in zip(pos[n:], vel[n:]) for x in pair]  # angle, rate per joint
-            arrival, answers = self.core.add_state(stamp_ns, pos[:n], vel[:n], extra)
-        except BrhlError as exc:
-            self._reject(exc)
+            return self.core.add_state(stamp_ns, pos[:n], vel[:n], extra)
+
+        got = self.take(add)
+        if got is None:
             return
-        if arrival is Arrival.REPEAT:  # a re-sent state (start-up): the same answer again
-            self._cmd_pub.publish(self._cmd_data)
-            self._err_pub.publish(self._err_data)
-        elif arrival is Arrival.DUPLICATE:  # re-sent while it waits: say for what
-            self._log_waiting()
+        arrival, answers = got
+        self.answer_arrival(arrival, self._republish, self._waiting)
         for answer in answers:
             self._publish(answer)
 
-    def _log_waiting(self) -> None:
+    def _republish(self) -> None:
+        self._cmd_pub.publish(self._cmd_data)
+        self._err_pub.publish(self._err_data)
+
+    def _waiting(self):
         feet = (topics.ARTIFICIAL_FOOT_WRENCH, topics.BIONIC_FOOT_WRENCH)[: self._loads]
-        waiting = self.core.waiting(topics.JOINT_STATES, topics.GAIT_REFERENCE, feet)
-        if waiting is not None:
-            self.get_logger().warning(waiting.describe())
+        return self.core.waiting(topics.JOINT_STATES, topics.GAIT_REFERENCE, feet)
 
     def _publish(self, answer) -> None:
         cmd, err = self._cmd, self._err
