@@ -72,7 +72,8 @@ def faults_section(
         resp = fault_response(t, (qb, qa), (qb0, qa0), f.start_s, f.end_s, cycle_s, collapse)
         row = {"spec": f.canonical, **resp.as_dict()}
         rig = run.rig_state
-        if f.kind == "belt_step" and rig is not None and "fore_aft_force_n" in rig.values:
+        belt = f.kind in ("belt_step", "belt_ramp")
+        if belt and rig is not None and "fore_aft_force_n" in rig.values:
             weight = float(np.median(rig.values["weight_n"]))
             row["guide_force_bw"] = [round(x, 4) for x in guide_force_change(
                 rig.stamp_s, rig.values["fore_aft_force_n"], weight, f.start_s, f.end_s,

@@ -118,7 +118,7 @@ def _cmd_faults(args: argparse.Namespace) -> int:
             free["cycle_s"], run["collapse"],
         )
         response = resp.as_dict()
-        if fault.kind == "belt_step":
+        if fault.kind in ("belt_step", "belt_ramp"):
             response["guide_force_bw"] = [round(x, 4) for x in guide_force_change(
                 run["t_s"], run["fore_aft_n"], run["weight_n"], fault.start_s, fault.end_s,
                 free["cycle_s"])]

@@ -309,7 +309,7 @@ def _faults(config, options: RunOptions, layers, graph: LoopGraph) -> None:
         raise ConfigError(f"fault {specs[0]!r}: faults are for the walking rig (--rig biped)")
     cycle_s = cycle_time_s(float(config["plant"]["cadence_steps_per_min"]))
     faults = check_faults(specs, float(config["plant"]["duration_s"]), cycle_s)
-    commands = [f for f in faults if f.kind.startswith("command_")]
+    commands = [f for f in faults if f.kind.startswith("command_") and f.target == "knee"]
     if commands and config.get("ibl_controller") is None and options.ibl == "passive":
         raise ConfigError(f"fault {commands[0].spec!r}: the passive knee takes no command "
                           "(--ibl echo, impedance, damper or external)")

@@ -10,15 +10,17 @@ reference (with the leg's inverse-dynamics torque as the servo's feedforward) an
 
 The knee command of a stamp is **answered** when a message for it arrived, valid or not: a
 non-finite or implausible command is no command for the knee's watchdog
-(:mod:`brhl_ros.models.knee_watchdog`), counted, and the lockstep goes on. In a command-loss
-window (``knee_command_loss``, from the run's faults) the command of every stamp inside it is
-lost by rule: the plant does not wait for it and drops it if it comes. In a command-delay window
-(``knee_command_delay``) the command of stamp t answers t but the knee gets the one of stamp
-``t - N h_c`` (held when there is none). Each period tells the watchdog whether it had a valid
-command. Perturbations (``perturbations``) act on the rig by rule too: a trip's or a push's
-impulse ``J`` is a constant force ``J / (n h_c)`` at the link's centre of mass over the ``n``
-control periods whose stamps are in its window (a trip's backward), so the impulse delivered is
-``J`` exactly; a belt step sets the belt to ``(1 + p / 100)`` of its speed over its window.
+(:mod:`brhl_ros.models.knee_watchdog`), counted, and the lockstep goes on. Each command slot
+(the hips' torques, the muscles' pressures, the knee's command) has the run's command faults
+(:class:`brhl_ros.loop.faults.CommandSlot`): in a loss window the command of every stamp inside
+it is lost by rule (the plant does not wait for it and drops it if it comes, the command in force
+stays); in a delay window the command of stamp t answers t but the actuator gets the one of
+stamp ``t - N h_c``. Each period tells the knee's watchdog whether it had a valid command.
+Perturbations (``perturbations``) act on the rig by rule too: a trip's or a push's impulse
+``J`` is a constant force ``J / (n h_c)`` at the link's centre of mass over the ``n`` control
+periods whose stamps are in its window (a trip's backward), so the impulse delivered is ``J``
+exactly; a belt step sets the belt to ``(1 + p / 100)`` of its speed over its window; a belt
+ramp takes it there linearly over its window and keeps it there after.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from ..models.antagonistic import DEFAULT_KNEE_JOINT
 from ..sim.biped_sim import BipedSim, BipedState
 from ..sim.walking_kinematics import Kinematics
 from ..sim.walking_reference import WalkingReference
+from .faults import CommandSlot
 from .plant import PlantTiming, SimRun
 
 #: Clearance of the artificial sole above the belt at the start (m): it settles onto it.
@@ -58,11 +61,9 @@ class BipedPlant(SimRun):
         Whether a prosthesis controller commands the bionic knee (its command is then awaited).
     max_pressure_pa
         The artificial knee muscles' largest allowed pressure (Pa).
-    knee_command_loss
-        Windows ``[start_ns, end_ns)`` of stamps whose knee command is lost (command faults).
-    knee_command_delay
-        Windows ``(start_ns, end_ns, periods)`` in which the knee gets its command ``periods``
-        control periods late.
+    command_slots
+        The command faults of the hips, the pressures and the knee, in :attr:`command_topics`'
+        order (none: no fault).
     perturbations
         ``(kind, target, start_ns, end_ns, value)`` of the run's trips, pushes and belt steps
         (:func:`brhl_ros.loop.faults.perturbations`).
@@ -78,8 +79,7 @@ class BipedPlant(SimRun):
         timing: PlantTiming,
         knee_commanded: bool,
         max_pressure_pa: float = DEFAULT_KNEE_JOINT.muscle.max_pressure_pa,
-        knee_command_loss: tuple[tuple[int, int], ...] = (),
-        knee_command_delay: tuple[tuple[int, int, int], ...] = (),
+        command_slots: tuple[CommandSlot, ...] = (),
         perturbations: tuple[tuple[str, str, int, int, float], ...] = (),
         fault_windows: tuple[tuple[str, str, int, int], ...] = (),
     ) -> None:
@@ -97,31 +97,27 @@ class BipedPlant(SimRun):
         )
         self._stamps = [-1] * len(self.command_topics)
         self._valid_knee_stamp = -1
-        self.knee_command_loss = tuple((int(a), int(b)) for a, b in knee_command_loss)
         self.fault_windows = tuple(fault_windows)
-        self.knee_command_delay = tuple((int(a), int(b), int(n)) for a, b, n in knee_command_delay)
-        self._delay_keep = max((n for *_, n in self.knee_command_delay), default=0)
-        self._knee_history: dict[int, float] = {}
-        #: knee commands applied late by a command-delay window
-        self.delayed_commands = 0
+        slots = tuple(command_slots) or (CommandSlot(),) * 3
+        #: the command faults of the hips, the pressures and the knee
+        self.slots = slots[:len(self.command_topics)]
         self.perturbations = tuple(perturbations)
         self._base_belt_m_s = sim.belt_speed_m_s
         period = timing.period_ns
         self._impulse_periods = {}
         for kind, target, a, b, _ in self.perturbations:
             n = -(-b // period) - -(-a // period)  # stamps k h_c in [a, b)
-            if n < 1 and kind != "belt_step":
+            if n < 1 and kind not in ("belt_step", "belt_ramp"):
                 raise ConfigError(f"{kind}:{target} window [{a * 1e-9:g}, {b * 1e-9:g}) s "
                                   "holds no control period's stamp: make it longer")
             self._impulse_periods[(a, b)] = n
         self.cycles = 0
         self.late_commands = 0
-        #: knee commands dropped by a command-loss window (arrived for a lost stamp)
-        self.lost_commands = 0
 
-    def knee_command_lost(self, stamp_ns: int) -> bool:
-        """Return whether the knee command of ``stamp_ns`` is lost by a command-loss window."""
-        return any(a <= stamp_ns < b for a, b in self.knee_command_loss)
+    @property
+    def lost_commands(self) -> int:
+        """Return the knee commands dropped by a command-loss window so far."""
+        return self.slots[2].lost if self.knee_commanded else 0
 
     @property
     def state(self) -> BipedState:
@@ -150,11 +146,23 @@ class BipedPlant(SimRun):
         self._set_ankle_target(0)
 
     # ------------------------------------------------------------------ commands
+    def _take(self, k: int, stamp_ns: int, command):
+        """Return what slot ``k``'s actuator gets for its command of ``stamp_ns`` (None: none).
+
+        A lost command is counted and does not answer its stamp; any other does.
+        """
+        slot = self.slots[k]
+        if slot.is_lost(stamp_ns):
+            slot.lost += 1
+            return None
+        self._stamps[k] = stamp_ns
+        return slot.value(stamp_ns, command)
+
     def set_hip_torques(self, stamp_ns: int, artificial_nm: float, bionic_nm: float) -> None:
         """Take both hips' torque demands (N m, + flexion) for the cycle at ``stamp_ns``."""
-        self.sim.hip_torque_nm[0] = artificial_nm
-        self.sim.hip_torque_nm[1] = bionic_nm
-        self._stamps[0] = stamp_ns
+        got = self._take(0, stamp_ns, (artificial_nm, bionic_nm))
+        if got is not None:
+            self.sim.hip_torque_nm[0], self.sim.hip_torque_nm[1] = got
 
     def set_pressures(self, stamp_ns: int, flexor_pa: float, extensor_pa: float) -> None:
         """Take the artificial knee muscles' pressures (Pa) for the cycle at ``stamp_ns``.
@@ -173,8 +181,9 @@ class BipedPlant(SimRun):
                     f"{topics.PAM_PRESSURES}: {label} ({value}) must be in "
                     f"[0, {self._max_pa:g}] Pa"
                 )
-        self.sim.pressures_pa = (flexor_pa, extensor_pa)
-        self._stamps[1] = stamp_ns
+        got = self._take(1, stamp_ns, (flexor_pa, extensor_pa))
+        if got is not None:
+            self.sim.pressures_pa = got
 
     def set_knee_command(self, stamp_ns: int, command: float) -> None:
         """Take the prosthesis controller's knee command for the cycle at ``stamp_ns``.
@@ -193,33 +202,11 @@ class BipedPlant(SimRun):
             raise MessageError(
                 f"{topics.IBL_KNEE_COMMAND}: the bionic knee is passive (no command is taken)"
             )
-        if self.knee_command_lost(stamp_ns):
-            self.lost_commands += 1
+        got = self._take(2, stamp_ns, command)
+        if got is None:  # lost, or late by more than the run so far: the held command stays
             return
-        self._stamps[2] = stamp_ns
-        if self._delay_keep:
-            late = self._delayed(stamp_ns, command)
-            if late is None:  # late by more than the run so far: the held command stays
-                return
-            command = late
-        if self.sim.knee.set_command(command):
+        if self.sim.knee.set_command(got):
             self._valid_knee_stamp = stamp_ns
-
-    def _delayed(self, stamp_ns: int, command: float) -> float | None:
-        """Return the command the knee gets at ``stamp_ns`` (None: there was none).
-
-        The one of ``N`` periods earlier in a command-delay window, else ``command``.
-        """
-        period = self.timing.period_ns
-        history = self._knee_history
-        history[stamp_ns] = command
-        for old in [s for s in history if s < stamp_ns - self._delay_keep * period]:
-            del history[old]
-        for a, b, n in self.knee_command_delay:
-            if a <= stamp_ns < b:
-                self.delayed_commands += 1
-                return history.get(stamp_ns - n * period)
-        return command
 
     def commands_complete(self) -> bool:
         """Return whether every command for the current time has arrived."""
@@ -228,12 +215,12 @@ class BipedPlant(SimRun):
     def missing_commands(self) -> list[str]:
         """Return the command topics whose message for the current time has not arrived.
 
-        The knee command of a stamp in a command-loss window is never missing (it is lost).
+        A command of a stamp in a command-loss window is never missing (it is lost).
         """
         t = self.sim.time_ns
         return [
-            topic for k, (topic, s) in enumerate(zip(self.command_topics, self._stamps))
-            if s != t and not (k == 2 and self.knee_command_lost(t))
+            topic for topic, s, slot in zip(self.command_topics, self._stamps, self.slots)
+            if s != t and not slot.is_lost(t)
         ]
 
     # ------------------------------------------------------------------ the cycle
@@ -290,6 +277,9 @@ class BipedPlant(SimRun):
         forces = []
         belt = self._base_belt_m_s
         for kind, target, a, b, value in self.perturbations:
+            if kind == "belt_ramp" and t_ns >= a:
+                belt *= 1.0 + value / 100.0 * min(1.0, (t_ns - a) / (b - a))
+                continue
             if not a <= t_ns < b:
                 continue
             if kind == "belt_step":
@@ -340,8 +330,10 @@ def biped_plant(values: Mapping[str, Any]) -> BipedPlant:
         faults = check_faults(values.get("faults", []), (timing.end_ns or 0) * 1e-9 or math.inf,
                               ref.cycle_s, ref.start_phase)
         plant = BipedPlant(sim, ref, timing, values["biped.knee_actuator"] != "passive",
-                           knee_command_loss=knee_command_loss(faults),
-                           knee_command_delay=knee_command_delay(faults),
+                           command_slots=tuple(
+                               CommandSlot(knee_command_loss(faults, target),
+                                           knee_command_delay(faults, target), timing.period_ns)
+                               for target in ("hips", "pam", "knee")),
                            perturbations=perturbations(faults),
                            fault_windows=fault_windows(faults))
         sim.height_profile = ref.height_profile(settings.rig_z_lift_m)

@@ -14,6 +14,7 @@ durations in seconds of simulated time::
     trip:bionic_foot@bionic_hs3+80%+0.02      a 0.15 N s backward impulse on the swing foot
     push:pelvis@4.0+0.1,impulse=-10           a 10 N s backward push on the pelvis
     belt_step:belt@6.0+4.0,percent=10         the belt 10 % faster over [6, 10) s
+    belt_ramp:belt@6.0+2.0,percent=10         the belt 10 % faster by 8 s, linearly, then on
     valve_stuck:flexor@3.0+0.2                the flexor's pressure held at its 3.0 s value
     valve_leak:both@3.0+1.0,tau=0.5           both muscles leak (time constant 0.5 s)
     valve_supply:both@3.0+1.0,pressure=400    the supply drops to 400 kPa
@@ -43,7 +44,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, replace
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 from ..errors import ConfigError
 from ..models.sensor_faults import DEFAULT_SEVERITY, SENSE_UNITS, SENSES, SensorFault
@@ -52,19 +53,22 @@ from ..models.sensor_faults import DEFAULT_SEVERITY, SENSE_UNITS, SENSES, Sensor
 SENSOR_FAULT_KINDS = ("sensor_noise", "sensor_bias", "sensor_stuck", "sensor_dropout")
 #: The fault kinds and the targets each one takes.
 #: The perturbations (the plant's): an impulse on a foot or the pelvis, a change of belt speed.
-PERTURBATION_KINDS = ("trip", "push", "belt_step")
+PERTURBATION_KINDS = ("trip", "push", "belt_step", "belt_ramp")
 #: The artificial knee's valve faults (the PAM driver's: :mod:`brhl_ros.models.valve_faults`).
 VALVE_FAULT_KINDS = ("valve_stuck", "valve_leak", "valve_supply")
-FAULT_TARGETS = {"command_loss": ("knee",), "command_delay": ("knee",),
+#: The command slots a command fault may name: the prosthesis's knee command, the hips' torques
+#: (both legs', one message), the artificial knee's muscle pressures.
+COMMAND_TARGETS = ("knee", "hips", "pam")
+FAULT_TARGETS = {"command_loss": COMMAND_TARGETS, "command_delay": COMMAND_TARGETS,
                  **{k: SENSES for k in SENSOR_FAULT_KINDS},
                  "trip": ("bionic_foot", "artificial_foot"), "push": ("pelvis", "trunk"),
-                 "belt_step": ("belt",),
+                 "belt_step": ("belt",), "belt_ramp": ("belt",),
                  **{k: ("flexor", "extensor", "both") for k in VALVE_FAULT_KINDS}}
 #: The options each kind takes (``,KEY=VALUE``); ``at`` (every kind) names the gait event a
 #: resolved start came from.
 FAULT_OPTIONS = {"sensor_noise": ("sigma", "seed"), "sensor_bias": ("offset",),
                  "command_delay": ("periods",), "trip": ("impulse",), "push": ("impulse",),
-                 "belt_step": ("percent",), "valve_leak": ("tau",),
+                 "belt_step": ("percent",), "belt_ramp": ("percent",), "valve_leak": ("tau",),
                  "valve_supply": ("pressure",)}
 #: Default severities of the perturbations: a trip's backward impulse on the foot (N s, the
 #: faults issue's 0.15), a push's impulse on the pelvis (N s, + forward: 10 N s backward, 0.13
@@ -306,21 +310,24 @@ def sensor_faults(faults: Sequence[Fault]) -> tuple[SensorFault, ...]:
     return tuple(out)
 
 
-def knee_command_loss(faults: Sequence[Fault]) -> tuple[tuple[int, int], ...]:
-    """Return the command-loss windows on the knee as stamp ranges ``[start_ns, end_ns)``."""
+def knee_command_loss(
+    faults: Sequence[Fault], target: str = "knee"
+) -> tuple[tuple[int, int], ...]:
+    """Return the command-loss windows on ``target`` as stamp ranges ``[start_ns, end_ns)``."""
     return tuple(
         (int(round(f.start_s * 1e9)), int(round(f.end_s * 1e9)))
-        for f in faults if f.kind == "command_loss" and f.target == "knee"
+        for f in faults if f.kind == "command_loss" and f.target == target
     )
 
 
 #: What ``/diagnostics`` says while a fault of each kind lasts.
 FAULT_MESSAGES = {
-    "command_loss": "knee commands lost",
-    "command_delay": "knee commands delayed",
+    "command_loss": "{target} commands lost",
+    "command_delay": "{target} commands delayed",
     "trip": "a trip: an impulse on the foot",
     "push": "a push on the rig",
     "belt_step": "the belt's speed changed",
+    "belt_ramp": "the belt's speed ramping",
     "valve_stuck": "a valve stuck",
     "valve_leak": "a muscle leaking",
     "valve_supply": "the supply pressure dropped",
@@ -334,30 +341,79 @@ FAULT_MESSAGES = {
 def fault_windows(faults: Sequence[Fault]) -> tuple[tuple[str, str, int, int], ...]:
     """Return each fault's ``(name, message, start_ns, end_ns)`` for ``/diagnostics``."""
     return tuple(
-        (f.name, FAULT_MESSAGES[f.kind], int(round(f.start_s * 1e9)), int(round(f.end_s * 1e9)))
+        (f.name, FAULT_MESSAGES[f.kind].format(target=f.target), int(round(f.start_s * 1e9)),
+         int(round(f.end_s * 1e9)))
         for f in faults
     )
 
 
-def knee_command_delay(faults: Sequence[Fault]) -> tuple[tuple[int, int, int], ...]:
-    """Return the command-delay windows on the knee, ``(start_ns, end_ns, periods)``."""
+def knee_command_delay(
+    faults: Sequence[Fault], target: str = "knee"
+) -> tuple[tuple[int, int, int], ...]:
+    """Return the command-delay windows on ``target``, ``(start_ns, end_ns, periods)``."""
     return tuple(
         (int(round(f.start_s * 1e9)), int(round(f.end_s * 1e9)),
          int(f.option("periods", DEFAULT_DELAY_PERIODS)))
-        for f in faults if f.kind == "command_delay" and f.target == "knee"
+        for f in faults if f.kind == "command_delay" and f.target == target
     )
+
+
+class CommandSlot:
+    """One command topic's loss and delay windows, applied by rule (the plant's).
+
+    A command of a stamp in a loss window is lost (not waited for, dropped when it comes); in a
+    delay window of ``N`` periods the command of stamp t answers t, but what the actuator gets is
+    the command of stamp ``t - N h_c`` (None when there was none: the held command stays).
+
+    Parameters
+    ----------
+    loss, delay
+        :func:`knee_command_loss` and :func:`knee_command_delay` of the slot's target.
+    period_ns
+        The control period.
+    """
+
+    def __init__(self, loss: Sequence[tuple[int, int]] = (),
+                 delay: Sequence[tuple[int, int, int]] = (), period_ns: int = 5_000_000) -> None:
+        self.loss = tuple((int(a), int(b)) for a, b in loss)
+        self.delay = tuple((int(a), int(b), int(n)) for a, b, n in delay)
+        self._period = int(period_ns)
+        self._keep = max((n for *_, n in self.delay), default=0)
+        self._history: dict[int, Any] = {}
+        #: commands dropped by a loss window, and applied late by a delay window, so far
+        self.lost = 0
+        self.delayed = 0
+
+    def is_lost(self, stamp_ns: int) -> bool:
+        """Return whether the command of ``stamp_ns`` is lost by a loss window."""
+        return any(a <= stamp_ns < b for a, b in self.loss)
+
+    def value(self, stamp_ns: int, command: Any) -> Any:
+        """Return what the actuator gets for the command of ``stamp_ns`` (None: nothing new)."""
+        if not self._keep:
+            return command
+        history = self._history
+        history[stamp_ns] = command
+        for old in [s for s in history if s < stamp_ns - self._keep * self._period]:
+            del history[old]
+        for a, b, n in self.delay:
+            if a <= stamp_ns < b:
+                self.delayed += 1
+                return history.get(stamp_ns - n * self._period)
+        return command
 
 
 def perturbations(faults: Sequence[Fault]) -> tuple[tuple[str, str, int, int, float], ...]:
     """Return the plant's perturbations as ``(kind, target, start_ns, end_ns, value)``.
 
-    ``value``: a trip's or push's impulse (N s; a trip's is backward), a belt step's change (%).
+    ``value``: a trip's or push's impulse (N s; a trip's is backward), a belt step's or ramp's
+    change (%).
     """
     out = []
     for f in faults:
         if f.kind not in PERTURBATION_KINDS:
             continue
-        if f.kind == "belt_step":
+        if f.kind in ("belt_step", "belt_ramp"):
             value = f.option("percent", DEFAULT_BELT_STEP_PERCENT)
         else:
             value = f.option("impulse", DEFAULT_IMPULSE_N_S[f.kind])
@@ -432,6 +488,7 @@ def diagnostic_entries(t_ns: int, plant) -> list[tuple[int, str, str, list[tuple
 SUITE = (
     ("command_loss", "knee", 0.1),
     ("command_delay", "knee", 0.2),
+    ("command_loss", "pam", 0.1),
     ("trip", "bionic_foot", 0.02),
     ("push", "pelvis", 0.1),
     ("belt_step", "belt", 2.0),

@@ -71,10 +71,11 @@ def test_mismatched_series_and_a_late_fault_are_refused():
 
 def test_the_suite_is_every_kind_on_every_target_at_two_moments():
     """The suite is every kind on every target at a stance and a swing moment."""
-    # 24 faults (command loss and delay, a trip, a push, a belt step, 3 valve faults, 4 kinds on
-    # 4 senses) at a stance and a swing moment of the chosen heel strike; --kind keeps one kind.
+    # 25 faults (the knee's command lost or late, the pressures' lost, a trip, a push, a belt step,
+    # 3 valve faults, 4 kinds on 4 senses) at a stance and a swing moment of the chosen heel
+    # strike; --kind keeps one kind.
     pairs = suite_specs(3)
-    assert len(pairs) == len(SUITE) * len(SUITE_MOMENTS) == 48
+    assert len(pairs) == len(SUITE) * len(SUITE_MOMENTS) == 50
     assert pairs[0] == ("stance", "command_loss:knee@bionic_hs3+10%+0.1")
     assert pairs[1] == ("swing", "command_loss:knee@bionic_hs3+75%+0.1")
     assert {s.split("@")[0] for _, s in suite_specs(2, ["sensor_stuck"])} == {

@@ -97,3 +97,44 @@ def test_an_impulse_window_without_a_stamp_is_refused():
 
     with pytest.raises(ConfigError, match="holds no control period's stamp"):
         _plant(["trip:bionic_foot@0.101+0.002"])
+
+
+def test_the_artificial_legs_lost_pressures_are_not_awaited_and_the_last_ones_hold():
+    """Lost pressures are not awaited and the last ones hold; delayed hips come N periods late."""
+    # pam commands lost over [0.05, 0.07) s: those 4 stamps are never missing, the muscles keep
+    # the pressures of 0.045 s; hip torques 2 periods late over [0.1, 0.2): at 0.1 s the hips get
+    # the torque sent for 0.09 s.
+    plant = _plant(["command_loss:pam@0.05+0.02", "command_delay:hips@0.1+0.1,periods=2"])
+    try:
+        for i in range(25):
+            t = plant.sim.time_ns
+            plant.set_hip_torques(t, float(i), -float(i))
+            plant.set_pressures(t, 1e5 + 1e3 * i, 2e5)
+            if 50_000_000 <= t < 70_000_000:
+                assert plant.missing_commands() == []
+                assert plant.sim.pressures_pa == (1e5 + 1e3 * 9, 2e5)
+            if t == 100_000_000:
+                assert tuple(plant.sim.hip_torque_nm) == (18.0, -18.0)
+            plant.advance()
+        assert plant.slots[1].lost == 4 and plant.slots[0].delayed == 5
+    finally:
+        plant.close()
+
+
+def test_a_belt_ramp_rises_linearly_and_holds():
+    """A belt ramp rises linearly over its window and holds its speed after it."""
+    # +10 % over [0.05, 0.10) s: 1.05 at 0.075 s, 1.10 from 0.10 s on, 1.00 before.
+    plant = _plant(["belt_ramp:belt@0.05+0.05,percent=10"])
+    try:
+        base = plant.sim.belt_speed_m_s
+        speeds = {}
+        for _ in range(30):
+            t = plant.sim.time_ns
+            plant.set_hip_torques(t, 0.0, 0.0)
+            plant.set_pressures(t, 2e5, 2e5)
+            plant.advance()
+            speeds[t] = plant.sim.belt_speed_m_s / base
+    finally:
+        plant.close()
+    assert speeds[45_000_000] == 1.0 and speeds[75_000_000] == pytest.approx(1.05)
+    assert speeds[100_000_000] == speeds[145_000_000] == pytest.approx(1.1)
