@@ -73,27 +73,24 @@ def stride_follow_rad(
 ) -> list[float]:
     """Return the follow error's RMS of each whole stride from ``start_s`` (rad).
 
-    A stride counts when the run covers it and the artificial knee half a stride before it.
+    ``e(t) = q_B(t) - q_A(t - T/2)`` (:mod:`.follow_error`'s law), left out where the run does
+    not reach half a stride back.
     """
-    out = []
     shift = 0.5 * cycle_s
-    k = 0
-    while start_s + (k + 1) * cycle_s <= t_s[-1] + 1e-9:
-        a, b = start_s + k * cycle_s, start_s + (k + 1) * cycle_s
-        w = (t_s >= a) & (t_s < b) & (t_s - shift >= t_s[0])
-        if w.any():
-            e = bionic_rad[w] - np.interp(t_s[w] - shift, t_s, artificial_rad)
-            out.append(float(math.sqrt(np.mean(e * e))))
-        k += 1
-    return out
+    e = bionic_rad - np.interp(t_s - shift, t_s, artificial_rad)
+    e = np.where(t_s - shift >= t_s[0], e, np.nan)
+    return stride_rms_rad(t_s, e, start_s, cycle_s)
 
 
 def stride_rms_rad(t_s: np.ndarray, x: np.ndarray, start_s: float, cycle_s: float) -> list[float]:
-    """Return the RMS of ``x`` over each whole stride ``[start + (k-1) T, start + k T)``."""
+    """Return the RMS of ``x`` over each whole stride ``[start + (k-1) T, start + k T)``.
+
+    Samples that are NaN are left out; a stride without any sample is NaN.
+    """
     out = []
     k = 0
     while start_s + (k + 1) * cycle_s <= t_s[-1] + 1e-9:
-        w = (t_s >= start_s + k * cycle_s) & (t_s < start_s + (k + 1) * cycle_s)
+        w = (t_s >= start_s + k * cycle_s) & (t_s < start_s + (k + 1) * cycle_s) & ~np.isnan(x)
         out.append(float(math.sqrt(np.mean(x[w] ** 2))) if w.any() else math.nan)
         k += 1
     return out

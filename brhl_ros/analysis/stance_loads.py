@@ -3,7 +3,12 @@ r"""A leg's loads stance by stance, from the raw force-plate samples: what a mea
 Each stance runs from a heel strike to the next toe-off of the gait-event detector
 (:mod:`~.gait_events`); inside it every figure is taken from the raw samples of the foot's force
 (``/<leg>/foot_wrench``, one period mean per control cycle), with no filter and no debounce, in
-body weights (``W``, the weight the legs carry, N):
+body weights (``W``, the weight the legs carry, N). What a user's script reads from the bag is
+that period mean: the plant's force plate averages the contact force over the period's physics
+steps (5 of 1 ms), which is all the bag holds. Within a period the force strays from it at heel
+strike (by up to 0.78 W in a per-step recording of the passive run, whose steepest rise between
+physics steps was 926 W/s against 110 W/s between periods), so the largest force and the peak
+rate here are those of the bag's samples, not of the engine's steps:
 
 - **largest force**: the largest vertical sample of the stance;
 - **contact loss**: a vertical sample below ``LOSS_BW`` = 0.02 W between 5 % and 90 % of the

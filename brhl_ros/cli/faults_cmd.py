@@ -26,10 +26,11 @@ from typing import Any
 
 from .. import topics as T
 from ..errors import ConfigError
+from ..params.ibl_controller import SCHEMES as IBL_SCHEMES
 
 #: The outputs' names in OUT.
 JSON_NAME, CSV_NAME, PLOT_NAME = "faults.json", "faults.csv", "faults.png"
-SCHEMES = ("echo", "impedance", "damper")
+SCHEMES = IBL_SCHEMES
 
 
 def _run(job: tuple[dict, int, str]) -> dict[str, Any]:

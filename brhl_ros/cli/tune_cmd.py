@@ -70,12 +70,7 @@ def _setup(args: argparse.Namespace):
         raise ConfigError(f"--cycles ({cycles}) must be >= 3 (the first is settling)")
     if args.trials is None:
         args.trials = DEFAULT_TRIALS
-    if args.trials < 1:
-        raise ConfigError(f"--trials ({args.trials}) must be >= 1")
-    if args.timeout is not None and not args.timeout > 0:
-        raise ConfigError(f"--timeout ({args.timeout}) must be > 0 s")
-    if args.workers < 0:
-        raise ConfigError(f"--workers ({args.workers}) must be >= 0 (0: the workers join)")
+    _check_counts(args)
     return TuneSetup(target, int(cycles), space, objectives, limits, layers)
 
 
@@ -227,6 +222,22 @@ def _study_file(out: Path) -> dict[str, Any]:
     return doc
 
 
+def _check_counts(args: argparse.Namespace) -> None:
+    """Refuse a bad ``--trials``, ``--timeout`` or ``--workers`` (a new, resumed or joined study).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option and its value.
+    """
+    if args.trials is not None and args.trials < 1:
+        raise ConfigError(f"--trials ({args.trials}) must be >= 1")
+    if args.timeout is not None and not args.timeout > 0:
+        raise ConfigError(f"--timeout ({args.timeout}) must be > 0 s")
+    if args.workers < 0:
+        raise ConfigError(f"--workers ({args.workers}) must be >= 0 (0: the workers join)")
+
+
 def _storage_arg(args: argparse.Namespace, out: Path | None) -> str:
     from ..tune.study import JOURNAL
 
@@ -251,6 +262,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         print(known_metrics(target))
         return exit_codes.OK
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    _check_counts(args)
     if args.join:
         if not args.storage:
             raise ConfigError("--join: needs --storage URL (the study's shared storage)")
@@ -283,7 +295,8 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     storage_arg = _storage_arg(args, out)
     storage = S.open_storage(storage_arg, None)
     study = S.create_study(
-        storage, name, setup, args.trials, args.sampler, args.pruner, args.prune_warmup
+        storage, name, setup, args.trials, args.sampler, args.pruner, args.prune_warmup,
+        args.population,
     )
     (out / STUDY_FILE).write_text(
         yaml.safe_dump(

@@ -15,7 +15,8 @@ non-finite or implausible command is no command for the knee's watchdog
 (:class:`brhl_ros.loop.faults.CommandSlot`): in a loss window the command of every stamp inside
 it is lost by rule (the plant does not wait for it and drops it if it comes, the command in force
 stays); in a delay window the command of stamp t answers t but the actuator gets the one of
-stamp ``t - N h_c``. Each period tells the knee's watchdog whether it had a valid command.
+stamp ``t - N h_c``. Each period tells the knee's watchdog whether a valid command came since
+the last one (in lockstep, its own stamp's; in realtime a late one counts too).
 Perturbations (``perturbations``) act on the rig by rule too: a trip's or a push's impulse
 ``J`` is a constant force ``J / (n h_c)`` at the link's centre of mass over the ``n`` control
 periods whose stamps are in its window (a trip's backward), so the impulse delivered is ``J``
@@ -96,9 +97,10 @@ class BipedPlant(SimRun):
             (topics.IBL_KNEE_COMMAND,) if knee_commanded else ()
         )
         self._stamps = [-1] * len(self.command_topics)
-        self._valid_knee_stamp = -1
+        #: whether a valid knee command came since the last period (late ones too, in realtime)
+        self._knee_valid = False
         self.fault_windows = tuple(fault_windows)
-        slots = tuple(command_slots) or (CommandSlot(),) * 3
+        slots = tuple(command_slots) or tuple(CommandSlot() for _ in range(3))
         #: the command faults of the hips, the pressures and the knee
         self.slots = slots[:len(self.command_topics)]
         self.perturbations = tuple(perturbations)
@@ -106,10 +108,15 @@ class BipedPlant(SimRun):
         period = timing.period_ns
         self._impulse_periods = {}
         for kind, target, a, b, _ in self.perturbations:
+            if kind in ("belt_step", "belt_ramp"):
+                continue
             n = -(-b // period) - -(-a // period)  # stamps k h_c in [a, b)
-            if n < 1 and kind not in ("belt_step", "belt_ramp"):
+            if n < 1:
                 raise ConfigError(f"{kind}:{target} window [{a * 1e-9:g}, {b * 1e-9:g}) s "
                                   "holds no control period's stamp: make it longer")
+            if target not in sim.link_index:
+                raise ConfigError(f"{kind}:{target}: the rig has no {target} link (a trunk "
+                                  "needs biped.trunk_mass_kg > 0)")
             self._impulse_periods[(a, b)] = n
         self.cycles = 0
         self.late_commands = 0
@@ -206,7 +213,7 @@ class BipedPlant(SimRun):
         if got is None:  # lost, or late by more than the run so far: the held command stays
             return
         if self.sim.knee.set_command(got):
-            self._valid_knee_stamp = stamp_ns
+            self._knee_valid = True
 
     def commands_complete(self) -> bool:
         """Return whether every command for the current time has arrived."""
@@ -249,7 +256,8 @@ class BipedPlant(SimRun):
         if not self.commands_complete():
             self.late_commands += 1
         if self.knee_commanded:
-            self.sim.knee.watch(self._valid_knee_stamp == self.sim.time_ns)
+            self.sim.knee.watch(self._knee_valid)
+            self._knee_valid = False
         if self.perturbations:
             self._perturb(self.sim.time_ns)
         self._set_ankle_target(self.sim.time_ns + self.timing.period_ns)
@@ -324,15 +332,16 @@ def biped_plant(values: Mapping[str, Any]) -> BipedPlant:
         if settings.belt_speed_m_s is None:  # the belt under feet that do not slip
             sim.set_belt_speed(ref.design_speed_m_s)
         from .faults import (
-            check_faults, fault_windows, knee_command_delay, knee_command_loss, perturbations,
+            check_faults, command_delay_windows, command_loss_windows, fault_windows,
+            perturbations,
         )
 
         faults = check_faults(values.get("faults", []), (timing.end_ns or 0) * 1e-9 or math.inf,
                               ref.cycle_s, ref.start_phase)
         plant = BipedPlant(sim, ref, timing, values["biped.knee_actuator"] != "passive",
                            command_slots=tuple(
-                               CommandSlot(knee_command_loss(faults, target),
-                                           knee_command_delay(faults, target), timing.period_ns)
+                               CommandSlot(command_loss_windows(faults, target),
+                                           command_delay_windows(faults, target), timing.period_ns)
                                for target in ("hips", "pam", "knee")),
                            perturbations=perturbations(faults),
                            fault_windows=fault_windows(faults))

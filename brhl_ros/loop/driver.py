@@ -136,6 +136,7 @@ class PamChain:
             v.clear()
         for lead in self.leads:
             lead.reset()
+        self.faults = ValveFaults(self.settings.valve_faults)  # a stuck valve's hold forgotten
         self.alarm = ValveAlarm(self.alarm.params)
 
     def step(self, knee_torque_nm: float, drive_rad: float, stamp_ns: int = 0) -> PressureAnswer:

@@ -31,7 +31,7 @@ or N; ``seed=`` for noise).
 
 Each is checked before anything starts (:func:`check_faults`: a known kind, target and option, a
 window inside the run), and turned into what a core applies by rule (command-loss windows as
-stamp ranges, :func:`knee_command_loss`; sensor faults for the prosthesis controller's core,
+stamp ranges, :func:`command_loss_windows`; sensor faults for the prosthesis controller's core,
 :func:`sensor_faults`).
 
 :func:`diagnostic_entries` gives what ``/diagnostics`` carries for a period: the watchdog's
@@ -47,15 +47,18 @@ from dataclasses import dataclass, replace
 from typing import Any, Iterable, Sequence
 
 from ..errors import ConfigError
-from ..models.sensor_faults import DEFAULT_SEVERITY, SENSE_UNITS, SENSES, SensorFault
+from ..models.valve_faults import VALVE_FAULT_KINDS as VALVE_KINDS, VALVES
+from ..models.sensor_faults import (
+    DEFAULT_SEVERITY, SENSE_UNITS, SENSES, SENSOR_KINDS, SensorFault,
+)
 
 #: The sensor fault kinds (``sensor_`` + :data:`~brhl_ros.models.sensor_faults.SENSOR_KINDS`).
-SENSOR_FAULT_KINDS = ("sensor_noise", "sensor_bias", "sensor_stuck", "sensor_dropout")
+SENSOR_FAULT_KINDS = tuple(f"sensor_{k}" for k in SENSOR_KINDS)
 #: The fault kinds and the targets each one takes.
 #: The perturbations (the plant's): an impulse on a foot or the pelvis, a change of belt speed.
 PERTURBATION_KINDS = ("trip", "push", "belt_step", "belt_ramp")
 #: The artificial knee's valve faults (the PAM driver's: :mod:`brhl_ros.models.valve_faults`).
-VALVE_FAULT_KINDS = ("valve_stuck", "valve_leak", "valve_supply")
+VALVE_FAULT_KINDS = tuple(f"valve_{k}" for k in VALVE_KINDS)
 #: The command slots a command fault may name: the prosthesis's knee command, the hips' torques
 #: (both legs', one message), the artificial knee's muscle pressures.
 COMMAND_TARGETS = ("knee", "hips", "pam")
@@ -63,7 +66,7 @@ FAULT_TARGETS = {"command_loss": COMMAND_TARGETS, "command_delay": COMMAND_TARGE
                  **{k: SENSES for k in SENSOR_FAULT_KINDS},
                  "trip": ("bionic_foot", "artificial_foot"), "push": ("pelvis", "trunk"),
                  "belt_step": ("belt",), "belt_ramp": ("belt",),
-                 **{k: ("flexor", "extensor", "both") for k in VALVE_FAULT_KINDS}}
+                 **{k: VALVES for k in VALVE_FAULT_KINDS}}
 #: The options each kind takes (``,KEY=VALUE``); ``at`` (every kind) names the gait event a
 #: resolved start came from.
 FAULT_OPTIONS = {"sensor_noise": ("sigma", "seed"), "sensor_bias": ("offset",),
@@ -118,6 +121,11 @@ class Fault:
     def end_s(self) -> float:
         """Return the window's end (s)."""
         return self.start_s + self.duration_s
+
+    @property
+    def window_ns(self) -> tuple[int, int]:
+        """Return the window as stamps ``(start_ns, end_ns)``."""
+        return int(round(self.start_s * 1e9)), int(round(self.end_s * 1e9))
 
     @property
     def name(self) -> str:
@@ -304,18 +312,18 @@ def sensor_faults(faults: Sequence[Fault]) -> tuple[SensorFault, ...]:
         key = {"noise": "sigma", "bias": "offset"}.get(kind)
         value = f.option(key, DEFAULT_SEVERITY[kind][f.target]) if key else 0.0
         out.append(SensorFault(
-            kind, f.target, int(round(f.start_s * 1e9)), int(round(f.end_s * 1e9)),
+            kind, f.target, *f.window_ns,
             value * SENSE_UNITS[f.target][1], int(f.option("seed", 0.0)),
         ))
     return tuple(out)
 
 
-def knee_command_loss(
+def command_loss_windows(
     faults: Sequence[Fault], target: str = "knee"
 ) -> tuple[tuple[int, int], ...]:
     """Return the command-loss windows on ``target`` as stamp ranges ``[start_ns, end_ns)``."""
     return tuple(
-        (int(round(f.start_s * 1e9)), int(round(f.end_s * 1e9)))
+        f.window_ns
         for f in faults if f.kind == "command_loss" and f.target == target
     )
 
@@ -341,18 +349,17 @@ FAULT_MESSAGES = {
 def fault_windows(faults: Sequence[Fault]) -> tuple[tuple[str, str, int, int], ...]:
     """Return each fault's ``(name, message, start_ns, end_ns)`` for ``/diagnostics``."""
     return tuple(
-        (f.name, FAULT_MESSAGES[f.kind].format(target=f.target), int(round(f.start_s * 1e9)),
-         int(round(f.end_s * 1e9)))
+        (f.name, FAULT_MESSAGES[f.kind].format(target=f.target), *f.window_ns)
         for f in faults
     )
 
 
-def knee_command_delay(
+def command_delay_windows(
     faults: Sequence[Fault], target: str = "knee"
 ) -> tuple[tuple[int, int, int], ...]:
     """Return the command-delay windows on ``target``, ``(start_ns, end_ns, periods)``."""
     return tuple(
-        (int(round(f.start_s * 1e9)), int(round(f.end_s * 1e9)),
+        (*f.window_ns,
          int(f.option("periods", DEFAULT_DELAY_PERIODS)))
         for f in faults if f.kind == "command_delay" and f.target == target
     )
@@ -368,7 +375,7 @@ class CommandSlot:
     Parameters
     ----------
     loss, delay
-        :func:`knee_command_loss` and :func:`knee_command_delay` of the slot's target.
+        :func:`command_loss_windows` and :func:`command_delay_windows` of the slot's target.
     period_ns
         The control period.
     """
@@ -417,7 +424,7 @@ def perturbations(faults: Sequence[Fault]) -> tuple[tuple[str, str, int, int, fl
             value = f.option("percent", DEFAULT_BELT_STEP_PERCENT)
         else:
             value = f.option("impulse", DEFAULT_IMPULSE_N_S[f.kind])
-        out.append((f.kind, f.target, int(round(f.start_s * 1e9)), int(round(f.end_s * 1e9)),
+        out.append((f.kind, f.target, *f.window_ns,
                     value))
     return tuple(out)
 
@@ -433,8 +440,7 @@ def valve_faults(faults: Sequence[Fault]):
         kind = f.kind.removeprefix("valve_")
         value = {"stuck": 0.0, "leak": f.option("tau", DEFAULT_LEAK_TAU_S),
                  "supply": f.option("pressure", DEFAULT_SUPPLY_PA * 1e-3) * 1e3}[kind]
-        out.append(ValveFault(kind, f.target, int(round(f.start_s * 1e9)),
-                              int(round(f.end_s * 1e9)), value))
+        out.append(ValveFault(kind, f.target, *f.window_ns, value))
     return tuple(out)
 
 

@@ -223,10 +223,11 @@ class IblCore:
         not stepped, the answer is NaN, which the knee's watchdog takes for no command.
         """
         t = stamp_ns * 1e-9
-        knee, rate, thigh, load_n = sensed = self.sensors.apply(
-            stamp_ns, (true.knee_rad, true.knee_velocity_rad_s, true.thigh_rad, true_load_n)
-        )
-        if not all(math.isfinite(x) for x in sensed):
+        sensed = (true.knee_rad, true.knee_velocity_rad_s, true.thigh_rad, true_load_n)
+        if self.sensors:  # the per-stamp work of the faults only in a run that has them
+            sensed = self.sensors.apply(stamp_ns, sensed)
+        knee, rate, thigh, load_n = sensed
+        if self.sensors and not all(math.isfinite(x) for x in sensed):
             self.unsensed += 1
             phase = (self.last.phase if self.last is not None
                      else PhaseEstimate(0, PHASE_NAMES[0], 0.0, False))

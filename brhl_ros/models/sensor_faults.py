@@ -14,10 +14,11 @@ dropout    ``y = NaN``: no reading (a controller must not act on it: the package
            which the knee's watchdog takes for no command, :mod:`brhl_ros.models.knee_watchdog`)
 =========  ======================================================================================
 
-Outside every window ``y = x``. The noise of a stamp depends on the stamp and the seed only, so a
-lockstep run with noise is deterministic and the one-process loop draws what the node draws,
-however often a state is offered. The fault classes are ros2_fault_injection's (noise, bias,
-stuck, drop); the severity's units are a person's (deg, deg/s, N) in a spec and SI here.
+Outside every window ``y = x``. The noise of a stamp depends on the seed, the sense and the stamp
+only (not on the run's other faults), so a lockstep run with noise is deterministic and the
+one-process loop draws what the node draws, however often a state is offered. The fault classes
+are ros2_fault_injection's (noise, bias, stuck, drop); the severity's units are a person's (deg,
+deg/s, N) in a spec and SI here.
 """
 
 from __future__ import annotations
@@ -29,15 +30,16 @@ from typing import Sequence
 import numpy as np
 
 from ..errors import ParameterError
+from ..units import RAD_PER_DEG
 from . import law_checks as chk
 
 #: What the prosthesis senses, in the order of :class:`SensorFaults`' vectors.
 SENSES = ("knee_angle", "knee_rate", "thigh_angle", "pylon_load")
 #: Each sense's unit in a fault spec and its factor to SI (rad, rad/s, N).
 SENSE_UNITS = {
-    "knee_angle": ("deg", math.pi / 180.0),
-    "knee_rate": ("deg/s", math.pi / 180.0),
-    "thigh_angle": ("deg", math.pi / 180.0),
+    "knee_angle": ("deg", RAD_PER_DEG),
+    "knee_rate": ("deg/s", RAD_PER_DEG),
+    "thigh_angle": ("deg", RAD_PER_DEG),
     "pylon_load": ("N", 1.0),
 }
 #: The sensor fault kinds (the part of ``sensor_KIND`` after ``sensor_``).
@@ -126,7 +128,9 @@ class SensorFaults:
             if not fault.active(stamp_ns):
                 continue
             if fault.kind == "noise":
-                rng = np.random.default_rng([fault.seed, k, stamp_ns])
+                rng = np.random.default_rng(
+                    [fault.seed, SENSES.index(fault.sense), stamp_ns]
+                )
                 out[i] += fault.severity * float(rng.standard_normal())
             elif fault.kind == "bias":
                 out[i] += fault.severity

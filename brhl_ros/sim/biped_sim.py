@@ -450,14 +450,16 @@ class BipedSim:
         self.read()
 
     def set_belt_speed(self, speed_m_s: float) -> None:
-        """Change the belt's speed from now on (m/s, >= 0)."""
+        """Change the belt's speed from now on (m/s, >= 0).
+
+        The fore-aft guide's set point ``x0 + v t`` stays continuous: ``x0 <- x0 + (v - v') t``
+        (set anew from the pelvis's position by :meth:`reset`), so a ramp changed every period
+        does not drift it.
+        """
         if not (math.isfinite(speed_m_s) and speed_m_s >= 0.0):
             raise ParameterError(f"belt speed ({speed_m_s}) must be finite and >= 0 m/s")
-        x = self._p.getJointState(
-            self.body, self.joint_index["pelvis_x"], physicsClientId=self._cid
-        )
+        self._x0 += (self.belt_speed_m_s - speed_m_s) * self.time_s
         self.belt_speed_m_s = speed_m_s
-        self._x0 = x[0] - speed_m_s * self.time_s
 
     # ------------------------------------------------------------------ stepping
     def step(self, n_steps: int) -> BipedState:

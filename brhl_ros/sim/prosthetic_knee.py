@@ -177,9 +177,8 @@ class ProstheticKnee:
         if self.brake:
             t = 0.0
         level = self.watchdog.level
-        wd = self.settings.watchdog
         if (level > 0.0 and not self.brake and self._stop  # the motor's safe damping
-                and safe_resists(wd.flexion_only, knee_rate_rad_s)):
+                and safe_resists(self.settings.watchdog.flexion_only, knee_rate_rad_s)):
             t += implicit_damping_torque_nm(
                 level * self.settings.watchdog.safe_damping_nm_s_per_rad, knee_rate_rad_s,
                 self.dt_s, self.inertia_kg_m2, self._limit,

@@ -145,7 +145,7 @@ def winter_load_share(phase: float, table=None) -> float:
 
     with ``F_z`` Winter's vertical ground reaction force (normal cadence, interpolated on his 2 %
     grid; the other foot half a cycle later): 1 in the artificial single support, 0 in the bionic
-    one, from 0.06 at the heel strike through 0.5 at 5 % to 0.97 at 12 % in the first double
+    one, from 0.06 at the heel strike through 0.52 at 5 % to 0.97 at 12 % in the first double
     support (and back in the second).
     """
     t = read_winter_table() if table is None else table
@@ -613,17 +613,6 @@ class _Construction:
         """Return the hip's travel over the pivot (the new pose's lowest vertex) between poses."""
         j, _ = lowest_point(new)
         return old[j][0] - new[j][0]
-
-    def bionic_step(self, i: int, hip: float, knee_before: float) -> float:
-        """Return the bionic stance hip at grid ``i`` that carries the pelvis ``travel_m(i)``."""
-        legs, knee = self.legs, self.bionic_knee[i % self.n]
-        old = legs.bionic(hip, knee_before)
-        h, clipped = self.solve1(
-            lambda x: self.rolled_m(legs.bionic(x, knee), old), hip, self.travel_m(i),
-            self.lo_h, self.hi_h,
-        )
-        self.notes["hip_clipped_bionic"] += clipped
-        return h
 
     def bionic_stance(self, i: int, hip: float, knee_before: float) -> tuple[float, float]:
         """Return the bionic stance (hip, knee) at grid ``i`` carrying the pelvis ``travel_m(i)``.

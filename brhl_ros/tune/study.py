@@ -52,6 +52,8 @@ JOURNAL = "journal.log"
 SETUP_ATTR = "brhl_setup"
 TRIALS_ATTR = "brhl_trials"
 SAMPLER_ATTR = "brhl_sampler"
+#: the sampler's population (``--population``: NSGA-II's, CMA-ES's), None: the sampler's own
+POPULATION_ATTR = "brhl_population"
 PRUNER_ATTR = "brhl_pruner"
 WARMUP_ATTR = "brhl_prune_warmup"
 #: Trial attributes.
@@ -131,8 +133,11 @@ class HeartbeatJournalStorage(JournalStorage, BaseHeartbeat):
         stale = []
         for t in self.get_all_trials(study_id, deepcopy=False, states=(TrialState.RUNNING,)):
             beat = t.system_attrs.get(_HEARTBEAT_ATTR)
-            if beat is None and t.datetime_start is not None:
-                beat = t.datetime_start.timestamp()
+            if t.datetime_start is not None and (
+                beat is None or "failed_trial" in t.system_attrs  # a retry: its beat is the
+            ):  # failed trial's (Optuna copies it), older than the retry's own start
+                start = t.datetime_start.timestamp()
+                beat = start if beat is None else max(float(beat), start)
             if beat is not None and now - float(beat) > self.grace_period:
                 stale.append(t._trial_id)
         return stale
@@ -291,6 +296,7 @@ def create_study(
     sampler: str,
     pruner: str = "median",
     prune_warmup: int = 4,
+    population: int | None = None,
 ) -> optuna.Study:
     """Create the study with its setup, trial count, sampler and pruner as attributes.
 
@@ -315,6 +321,7 @@ def create_study(
     study.set_user_attr(SETUP_ATTR, setup.to_json())
     study.set_user_attr(TRIALS_ATTR, int(trials))
     study.set_user_attr(SAMPLER_ATTR, sampler)
+    study.set_user_attr(POPULATION_ATTR, population)
     study.set_user_attr(PRUNER_ATTR, pruner)
     study.set_user_attr(WARMUP_ATTR, int(prune_warmup))
     defaults = setup.space.defaults()
@@ -552,7 +559,8 @@ def work(
     # CMA-ES says once per trial that it does not use the constraints (module docstring)
     warnings.filterwarnings("ignore", "Constraints have been set, but CmaEsSampler")
     study, setup = load_study(storage, name)
-    sampler = make_sampler(str(study.user_attrs.get(SAMPLER_ATTR, "auto")), setup, seed)
+    sampler = make_sampler(str(study.user_attrs.get(SAMPLER_ATTR, "auto")), setup, seed,
+                           study.user_attrs.get(POPULATION_ATTR))
     study.sampler = sampler
     warmup = int(study.user_attrs.get(WARMUP_ATTR, 4))
     study.pruner = make_pruner(str(study.user_attrs.get(PRUNER_ATTR, "median")), setup, warmup)

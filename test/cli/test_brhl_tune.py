@@ -85,7 +85,8 @@ def test_two_workers_finish_a_journal_study_and_write_its_results(tmp_path):
     rows = list(csv.DictReader(open(out / "trials.csv")))
     assert [int(r["number"]) for r in rows] == [0, 1, 2, 3]
     assert (out / "best.yaml").is_file() and (out / "plots" / "history.png").is_file()
-    assert "16 strides simulated in all" in stdout or "strides simulated in all" in stdout
+    strides = sum(int(t.user_attrs["strides"]) for t in trials)  # 16 unless a trial was pruned
+    assert f"{strides} strides simulated in all" in stdout
 
 
 def test_a_worker_killed_mid_trial_loses_no_trial_and_duplicates_none(tmp_path):

@@ -57,3 +57,15 @@ def test_list_metrics_names_each_with_its_unit(capsys):
     assert main(["tune", "--rig", "biped", "--ibl", "damper", "--list-metrics"]) == 0
     out = capsys.readouterr().out
     assert "follow_knee_rms_deg [deg]" in out and "clamped_commands [-]" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--resume", "--workers", "-1"], "--workers (-1) must be >= 0"),
+    (["--join", "s", "--storage", "x.log", "--timeout", "-5"], "--timeout (-5.0) must be > 0 s"),
+    (["--resume", "--trials", "0"], "--trials (0) must be >= 1"),
+])
+def test_a_resumed_or_joined_study_checks_its_counts_first(tmp_path, capsys, argv, message):
+    """--resume and --join refuse a bad count in one line before touching any storage."""
+    assert main(["tune", "--out", str(tmp_path / "s"), *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and not (tmp_path / "s").exists()

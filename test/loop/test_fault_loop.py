@@ -138,3 +138,21 @@ def test_a_belt_ramp_rises_linearly_and_holds():
         plant.close()
     assert speeds[45_000_000] == 1.0 and speeds[75_000_000] == pytest.approx(1.05)
     assert speeds[100_000_000] == speeds[145_000_000] == pytest.approx(1.1)
+
+
+def test_a_belt_ramp_keeps_the_guides_set_point_continuous():
+    """Changing the belt speed every period moves the guide's set point by v t alone, no jump."""
+    # set point x0 + v t: before and after a change at t it is the same, whatever the pelvis does
+    plant = _plant(["belt_ramp:belt@0.02+0.05,percent=10"])
+    try:
+        sim = plant.sim
+        for _ in range(20):
+            t = sim.time_ns
+            plant.set_hip_torques(t, 0.0, 0.0)
+            plant.set_pressures(t, 2e5, 2e5)
+            before = sim._x0 + sim.belt_speed_m_s * sim.time_s
+            plant.advance()  # the period's speed is set at its start, then the physics steps
+            after_change = sim._x0 + sim.belt_speed_m_s * (sim.time_s - 0.005)
+            assert after_change == pytest.approx(before, abs=1e-12)
+    finally:
+        plant.close()

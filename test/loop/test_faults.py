@@ -9,7 +9,7 @@ from brhl_ros.loop.faults import (
     check_faults,
     event_time_s,
     fault_windows,
-    knee_command_loss,
+    command_loss_windows,
     parse_fault,
     sensor_faults,
 )
@@ -19,7 +19,7 @@ def test_a_fault_spec_gives_its_window_and_its_lost_stamps():
     """A fault spec gives its window and its lost stamps."""
     f = parse_fault("command_loss:knee@0.5+0.1")
     assert (f.kind, f.target, f.start_s, f.end_s) == ("command_loss", "knee", 0.5, 0.6)
-    assert knee_command_loss([f]) == ((500_000_000, 600_000_000),)
+    assert command_loss_windows([f]) == ((500_000_000, 600_000_000),)
 
 
 def test_the_nth_heel_strike_is_placed_from_the_start_phase():

@@ -70,8 +70,24 @@ def test_the_chain_under_a_stuck_valve_raises_the_alarm_and_is_unchanged_before_
         a, b = free.step(demand, 0.3, i * P), stuck.step(demand, 0.3, i * P)
         if i < 10:
             assert (a.flexor_pa, a.extensor_pa) == (b.flexor_pa, b.extensor_pa)
+        if i == 9:
+            before = b.flexor_pa
         if i == 10:
             held = b.flexor_pa
+            assert held == before  # held at the pressure it had when the window began
         if i > 10:
             assert b.flexor_pa == held
     assert [v for v, *_ in stuck.alarm.alarms] == ["flexor"] and not free.alarm.alarms
+
+
+def test_a_new_run_forgets_a_stuck_valves_hold():
+    """After reset() a stuck valve holds the new run's pressure, as a fresh chain's does."""
+    settings = DriverSettings(valve=ValveParams(), period_s=H, valve_faults=(
+        ValveFault("stuck", "flexor", 10 * P, 40 * P),))
+    used, fresh = PamChain(settings), PamChain(settings)
+    for i in range(20):
+        used.step(30.0 * math.sin(2 * math.pi * i / 40), 0.3, i * P)
+    used.reset()
+    for i in range(20):
+        demand = -20.0 + 2.0 * i
+        assert used.step(demand, 0.3, i * P) == fresh.step(demand, 0.3, i * P)

@@ -22,6 +22,9 @@ def test_the_load_share_is_winters_two_feet_on_his_own_grid():
     assert winter_load_share(0.80) == pytest.approx(0.0)
     for s in (0.0, 0.1, 0.45, 0.55, 0.9):  # the two feet's shares sum to one
         assert winter_load_share(s) + winter_load_share(s + 0.5) == pytest.approx(1.0)
+    # the first double support as the docstring gives it: 0.06 at the heel strike, 0.5 at 5 %,
+    # 0.97 at 12 % (two decimals)
+    assert [round(winter_load_share(s), 2) for s in (0.0, 0.05, 0.12)] == [0.06, 0.52, 0.97]
 
 
 def test_each_scheme_plans_its_own_stance_knee_and_a_given_one_holds_for_all_nodes():

@@ -171,3 +171,31 @@ def test_a_waiting_trial_is_run_even_when_it_makes_the_count(tmp_path):
     (trial,) = optuna.load_study(study_name="one", storage=storage).get_trials()
     assert trial.state == TrialState.COMPLETE and trial.user_attrs["baseline"]
     assert trial.params == _hanging().space.defaults()
+
+
+def test_a_retried_trial_is_not_stale_for_the_beat_its_failed_trial_left(tmp_path):
+    """A retried trial carrying its failed trial's old beat is not stale once it restarts."""
+    # the copy Optuna queues keeps the failed trial's system attributes, its old heartbeat too;
+    # the trial's own start is the later of the two, and it is within the grace period
+    storage = open_storage(None, tmp_path)
+    study = optuna.create_study(storage=storage, study_name="s")
+    trial = study.ask({"x": X["x"]})
+    storage.set_trial_system_attr(trial._trial_id, "brhl_heartbeat", time.time() - GRACE_S - 1)
+    optuna.storages.fail_stale_trials(study)
+    retried = study.ask({"x": X["x"]})  # the WAITING copy, now RUNNING
+    assert storage.get_trial(retried._trial_id).system_attrs.get("failed_trial") == 0
+    assert storage._get_stale_trial_ids(study._study_id) == []
+
+
+def test_the_population_is_the_studys_and_every_workers_sampler_takes_it(tmp_path):
+    """--population is kept with the study, and the sampler a worker builds from it has it."""
+    from brhl_ros.tune.study import POPULATION_ATTR, load_study, make_sampler, SAMPLER_ATTR
+
+    storage = open_storage(None, tmp_path)
+    setup = TuneSetup("hanging", 3, default_space("hanging"), ("knee_rms_deg", "hip_rms_deg"),
+                      limits_for("hanging", []))
+    create_study(storage, "p", setup, 4, "nsga2", population=6)
+    study, got = load_study(storage, "p")
+    sampler = make_sampler(study.user_attrs[SAMPLER_ATTR], got, 0,
+                           study.user_attrs[POPULATION_ATTR])
+    assert study.user_attrs[POPULATION_ATTR] == 6 and sampler._population_size == 6
