@@ -235,14 +235,44 @@ class _NoAliases(yaml.SafeDumper):
         return True
 
 
-def to_yaml(config: Mapping[str, Mapping[str, Any]]) -> str:
-    """Return the configuration as a ROS 2 parameter file's text (no YAML anchors or aliases)."""
-    doc = {node: {"ros__parameters": _nest(flat)} for node, flat in config.items()}
+def to_yaml(
+    config: Mapping[str, Mapping[str, Any]], sections: Mapping[str, Any] | None = None
+) -> str:
+    """Return the configuration as a ROS 2 parameter file's text (no YAML anchors or aliases).
+
+    ``sections`` (``subject:``, ``faults:``, :func:`file_sections`) follow the nodes.
+    """
+    doc: dict[str, Any] = {node: {"ros__parameters": _nest(flat)} for node, flat in config.items()}
+    doc.update(sections or {})
     return yaml.dump(doc, Dumper=_NoAliases, sort_keys=False, default_flow_style=False)
 
 
-def write_params_file(config: Mapping[str, Mapping[str, Any]], path: str | Path) -> Path:
-    """Write ``config`` as a ROS 2 parameter file at ``path`` and return the path."""
+def write_params_file(
+    config: Mapping[str, Mapping[str, Any]],
+    path: str | Path,
+    sections: Mapping[str, Any] | None = None,
+) -> Path:
+    """Write ``config`` (and ``sections``) as a ROS 2 parameter file at ``path``; its path."""
     path = Path(path)
-    path.write_text(to_yaml(config))
+    path.write_text(to_yaml(config, sections))
     return path
+
+
+def file_sections(path: str | Path) -> dict[str, Any]:
+    """Return a configuration file's ``subject:`` and ``faults:`` sections, each checked.
+
+    What a run reads besides the nodes' parameters (:func:`load_subject_section`,
+    :func:`load_faults_section`), as the file writes them, for a layer that carries them on.
+
+    Raises
+    ------
+    ConfigError
+        A bad section (one line naming the file and key).
+    """
+    out: dict[str, Any] = {}
+    if load_subject_section(path) is not None:
+        out[SUBJECT_SECTION] = yaml.safe_load(Path(path).read_text())[SUBJECT_SECTION]
+    faults = load_faults_section(path)
+    if faults:
+        out[FAULTS_SECTION] = faults
+    return out

@@ -109,7 +109,8 @@ def parse_set(values: list[str]) -> dict[str, dict[str, Any]]:
     Raises
     ------
     ConfigError
-        For an item that is not ``node.parameter:=value`` or names an unknown node.
+        For an item that is not ``node.parameter:=value``, names an unknown node or has a value
+        that is not YAML.
     """
     extra: dict[str, dict[str, Any]] = {}
     for item in values:
@@ -119,7 +120,12 @@ def parse_set(values: list[str]) -> dict[str, dict[str, Any]]:
             raise ConfigError(f"--set {item!r} must look like node.parameter:=value")
         if node not in NODE_MODULES:
             raise ConfigError(f"--set: unknown node {node!r} (known: {', '.join(NODE_MODULES)})")
-        extra.setdefault(node, {})[name] = yaml.safe_load(raw)
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError as exc:
+            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+            raise ConfigError(f"--set {item!r}: the value is not YAML ({problem})") from None
+        extra.setdefault(node, {})[name] = value
     return extra
 
 

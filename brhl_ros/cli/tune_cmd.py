@@ -45,7 +45,7 @@ DEFAULT_TRIALS = 40
 
 def _setup(args: argparse.Namespace):
     """Return the study's setup from the command line, every input checked."""
-    from ..config import check_node_params, load_experiment
+    from ..config import check_node_params, file_sections, load_experiment
     from ..tune.metrics import DEFAULT_OBJECTIVE, check_metric, limits_for
     from ..tune.space import default_space, load_space, target_of
     from ..tune.trial import TuneSetup
@@ -60,8 +60,10 @@ def _setup(args: argparse.Namespace):
         raise ConfigError(f"--objective: named twice ({', '.join(objectives)})")
     limits = limits_for(target, args.limit, defaults=not args.no_default_limits)
     layers: dict[str, dict[str, Any]] = {}
+    sections: dict[str, Any] = {}
     if args.config:
         layers = load_experiment(args.config)
+        sections = file_sections(args.config)
     for node, values in parse_set(args.set).items():
         layers.setdefault(node, {}).update(values)
         check_node_params(node, layers[node], "--set")
@@ -71,7 +73,7 @@ def _setup(args: argparse.Namespace):
     if args.trials is None:
         args.trials = DEFAULT_TRIALS
     _check_counts(args)
-    return TuneSetup(target, int(cycles), space, objectives, limits, layers)
+    return TuneSetup(target, int(cycles), space, objectives, limits, layers, sections)
 
 
 def _check_runs(setup) -> None:
@@ -216,10 +218,34 @@ def _study_file(out: Path) -> dict[str, Any]:
     path = out / STUDY_FILE
     if not path.is_file():
         raise ConfigError(f"--out {out}: no {STUDY_FILE} (not a brhl tune study directory)")
-    doc = yaml.safe_load(path.read_text()) or {}
+    try:
+        doc = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: malformed YAML ({str(exc).splitlines()[0]})") from None
     if not isinstance(doc, dict) or "study" not in doc:
         raise ConfigError(f"{path}: holds no study name")
     return doc
+
+
+def _resume_storage(args: argparse.Namespace, out: Path, doc: dict[str, Any]) -> str:
+    """Return the storage ``--resume`` opens: ``--storage``, else the one study.yaml names.
+
+    Raises
+    ------
+    ConfigError
+        If study.yaml names a URL whose password it does not keep, and no ``--storage`` is given.
+    """
+    from ..tune.study import JOURNAL
+
+    named = str(doc.get("storage") or JOURNAL)
+    if args.storage or named == JOURNAL:
+        return _storage_arg(args, out)
+    if ":***@" in named:
+        raise ConfigError(
+            f"--resume: the study is in {named} (its password is not kept in "
+            f"{out / STUDY_FILE}): give it with --storage URL"
+        )
+    return named
 
 
 def _check_counts(args: argparse.Namespace) -> None:
@@ -277,7 +303,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
             raise ConfigError("--resume: needs --out DIR (the study's directory)")
         out = Path(args.out)
         doc = _study_file(out)
-        storage_arg = _storage_arg(args, out)
+        storage_arg = _resume_storage(args, out, doc)
         storage = S.open_storage(storage_arg, None)
         study, setup = S.load_study(storage, str(doc["study"]))
         if args.trials is not None:

@@ -1,7 +1,7 @@
 """A study's results in its directory: best.yaml, trials.csv, the plots, the printed comparison.
 
 ``best.yaml`` is a configuration layer (``brhl run --config best.yaml`` lays it over the
-defaults): the user's layer, the space's fixed values and the best trial's parameters, headed by
+defaults): the user's layer (with its ``subject:`` and ``faults:``), the space's fixed values and the best trial's parameters, headed by
 the command that runs it. ``trials.csv`` holds one row per trial: number, state, the objectives,
 whether it kept the limits and is on the (feasible) front, strides, wall time, worker, the
 parameters, every metric and every limit's value. The plots are Optuna's matplotlib ones.
@@ -40,7 +40,7 @@ def best_yaml(setup: TuneSetup, trial: FrozenTrial, study_name: str) -> str:
         ),
         f"# run it: {run_command(setup, BEST_FILE)}",
     ]
-    return "\n".join(head) + "\n" + to_yaml(trial_layer(setup, trial.params))
+    return "\n".join(head) + "\n" + to_yaml(trial_layer(setup, trial.params), setup.sections)
 
 
 def write_best(setup: TuneSetup, trial: FrozenTrial, study_name: str, out_dir: Path) -> Path:
@@ -153,23 +153,17 @@ def comparison_rows(
     columns: Sequence[tuple[str, Mapping[str, float | None]]],
 ) -> list[str]:
     """Return a markdown table of every metric (rows) over named metric sets (columns)."""
+    from ..analysis.compare import to_markdown
+
     known = metrics_of(setup.target)
-    head = ["metric", "unit"] + [name for name, _ in columns]
-    rows = [head, ["---"] * len(head)]
+    rows = [["metric", "unit"] + [name for name, _ in columns]]
     for key, m in known.items():
         cells = [key, m.unit]
         for _, values in columns:
             v = values.get(key)
             cells.append("-" if v is None else f"{v:.4g}")
         rows.append(cells)
-    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
-    out = []
-    for r in rows:
-        if r[0] == "---":
-            out.append("|" + "|".join("-" * (w + 2) for w in widths) + "|")
-        else:
-            out.append("| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |")
-    return out
+    return to_markdown(rows).splitlines()
 
 
 def agreement(trial: Mapping[str, float | None], run: Mapping[str, float | None]) -> str:

@@ -2,7 +2,7 @@
 
 :class:`TuneSetup` is everything a study's workers share (stored with the study, so a worker on
 another machine needs only the storage and the study's name): the target, the gait cycles per
-trial, the space, the objectives, the limits and the user's configuration layer. A trial's
+trial, the space, the objectives, the limits and the user's configuration layer (with its file's ``subject:`` and ``faults:``). A trial's
 configuration is the one ``brhl run --config LAYER`` would run (:func:`trial_config`, through
 ``brhl run``'s own :func:`~brhl_ros.cli.run_config.build_config`); :func:`run_trial` runs it in
 :func:`~brhl_ros.loop.biped_replica.run_biped_loop` or :func:`~brhl_ros.loop.replica.run_loop`
@@ -40,6 +40,8 @@ class TuneSetup:
     objectives: tuple[str, ...]
     limits: tuple[Limit, ...]
     layers: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    #: the user's file's ``subject:`` and ``faults:`` (:func:`brhl_ros.config.file_sections`)
+    sections: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def rig(self) -> Rig:
@@ -61,6 +63,7 @@ class TuneSetup:
                 "objectives": list(self.objectives),
                 "limits": [str(lim) for lim in self.limits],
                 "layers": {n: dict(v) for n, v in self.layers.items()},
+                "sections": dict(self.sections),
             }
         )
 
@@ -76,6 +79,7 @@ class TuneSetup:
             tuple(check_metric(m, target) for m in doc["objectives"]),
             limits_for(target, list(doc["limits"]), defaults=False),
             doc["layers"],
+            doc.get("sections", {}),
         )
 
 
@@ -93,27 +97,37 @@ def trial_layer(setup: TuneSetup, values: Mapping[str, Any]) -> dict[str, dict[s
 
 
 def trial_config(
-    setup: TuneSetup, layer: Mapping[str, Mapping[str, Any]]
+    setup: TuneSetup,
+    layer: Mapping[str, Mapping[str, Any]],
+    files_dir: Path | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Return the configuration ``brhl run --rig R --ibl S --cycles C --config LAYER`` runs.
+
+    ``files_dir``: where the files a subject other than the default needs (its URDF) are
+    written and named in the configuration, as ``brhl run`` writes them into its output
+    (:func:`brhl_ros.cli.run_cmd.write_personal`); None (a check only) writes nothing.
 
     Raises
     ------
     ConfigError
         If the layer breaks a parameter's range or a rule between parameters (naming them).
     """
-    from ..cli.run_config import RunOptions, build_config
+    from ..cli.run_config import RunOptions, build_run
 
     with tempfile.TemporaryDirectory(prefix="brhl-trial-") as tmp:
-        path = write_params_file(layer, Path(tmp) / "layer.yaml")
+        path = write_params_file(layer, Path(tmp) / "layer.yaml", setup.sections)
         options = RunOptions(
             config=path,
             cycles=setup.cycles,
             rig=setup.rig.value,
             ibl=setup.scheme or "passive",
         )
-        config, _ = build_config(options)
-    return config
+        plan = build_run(options)
+    if files_dir is not None:
+        from ..cli.run_cmd import write_personal
+
+        write_personal(plan.personal, plan.config, files_dir, options)
+    return plan.config
 
 
 @dataclass
@@ -195,7 +209,12 @@ def run_trial(
     ConfigError
         If the trial's configuration is refused (naming the parameter and the rule).
     """
-    config = trial_config(setup, trial_layer(setup, values))
+    with tempfile.TemporaryDirectory(prefix="brhl-trial-") as tmp:
+        return _run_trial(setup, trial_config(setup, trial_layer(setup, values), Path(tmp)), report)
+
+
+def _run_trial(setup: TuneSetup, config: dict, report: Report | None) -> TrialResult:
+    """Run a trial's configuration (its files in place) and return its metrics."""
     target = setup.target
     first = setup.objectives[0]
     strides = 0

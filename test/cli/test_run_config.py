@@ -60,3 +60,9 @@ def test_malformed_set_items_are_refused(item, word):
     """A --set item without node.parameter:=value, or naming an unknown node, is refused."""
     with pytest.raises(ConfigError, match=word):
         parse_set([item])
+
+
+def test_a_set_value_that_is_not_yaml_is_refused():
+    """A --set value YAML cannot read is one ConfigError quoting the item."""
+    with pytest.raises(ConfigError, match=r"--set 'pid_controller.knee.kp:=\[1,': the value is not"):
+        parse_set(["pid_controller.knee.kp:=[1,"])

@@ -69,3 +69,46 @@ def test_a_resumed_or_joined_study_checks_its_counts_first(tmp_path, capsys, arg
     assert main(["tune", "--out", str(tmp_path / "s"), *argv]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1 and not (tmp_path / "s").exists()
+
+
+def test_a_corrupt_study_file_is_one_line(tmp_path, capsys):
+    """--resume over a study.yaml that is not YAML: exit 2, one line naming the file."""
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / "study.yaml").write_text("study: [unclosed\n")
+    assert main(["tune", "--out", str(tmp_path / "s"), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "study.yaml: malformed YAML" in err and err.count("\n") == 1, err
+
+
+def test_resume_asks_for_a_password_study_yaml_does_not_keep(tmp_path, capsys):
+    """--resume of a study in a URL with a password: the URL named, --storage asked for."""
+    (tmp_path / "s").mkdir()
+    (tmp_path / "s" / "study.yaml").write_text(
+        "study: x\nstorage: postgresql://brhl:***@db.lab/brhl\n")
+    assert main(["tune", "--out", str(tmp_path / "s"), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "postgresql://brhl:***@db.lab/brhl" in err and "--storage URL" in err, err
+    assert err.count("\n") == 1
+
+
+def test_a_set_value_that_is_not_yaml_is_one_line(tmp_path, capsys):
+    """--set with a malformed YAML value: exit 2, one line quoting the item."""
+    code = main(["tune", "--out", str(tmp_path / "s"), "--set", "pid_controller.knee.kp:=[1,"])
+    err = capsys.readouterr().err
+    assert code == 2 and "'pid_controller.knee.kp:=[1,': the value is not YAML" in err, err
+    assert err.count("\n") == 1 and not (tmp_path / "s").exists()
+
+
+def test_resume_opens_the_storage_study_yaml_names(tmp_path):
+    """--resume without --storage: study.yaml's URL (no password to lose), else the journal."""
+    import argparse
+
+    from brhl_ros.cli.tune_cmd import _resume_storage
+
+    args = argparse.Namespace(storage=None)
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    assert _resume_storage(args, tmp_path, {"study": "x", "storage": url}) == url
+    journal = _resume_storage(args, tmp_path, {"study": "x", "storage": "journal.log"})
+    assert journal == str((tmp_path / "journal.log").resolve())
+    args.storage = "sqlite:///other.db"
+    assert _resume_storage(args, tmp_path, {"study": "x", "storage": url}) == "sqlite:///other.db"

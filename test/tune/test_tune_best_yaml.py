@@ -58,3 +58,32 @@ def test_best_yaml_is_a_configuration_file_naming_its_trial_and_command(tmp_path
     assert loaded["plant"] == {"rig": "biped"}
     assert loaded["ibl_controller"] == {k.partition(".")[2]: v for k, v in values.items()}
     assert "# run it: brhl run --rig biped --ibl echo --cycles 20 --config best.yaml" in text
+
+
+def test_a_files_faults_and_subject_reach_every_trial_and_best_yaml(tmp_path):
+    """--config's faults: and subject: are in the setup (JSON round trip), each trial and best.yaml."""
+    fault = "command_loss:knee@2+0.1"  # the canonical spec, as brhl run gives it the plant
+    setup = TuneSetup(
+        "damper", 20, default_space("damper"), ("follow_knee_rms_deg",),
+        limits_for("damper", []), {}, {"faults": [fault]},
+    )
+    again = TuneSetup.from_json(setup.to_json())
+    assert again.sections == {"faults": [fault]}
+    trial, values = _trial(again)
+    config = trial_config(again, trial_layer(again, values))
+    assert config["plant"]["faults"] == [fault]
+    path = tmp_path / "best.yaml"
+    path.write_text(best_yaml(again, trial, "s"))
+    run, _ = build_config(RunOptions(config=path, cycles=20, rig="biped", ibl="damper"))
+    assert run == config
+    subject = {"height_m": 1.60, "mass_kg": 60.0}
+    hanging = TuneSetup(
+        "hanging", 10, default_space("hanging"), ("knee_rms_deg",), limits_for("hanging", []),
+        {}, {"subject": subject},
+    )
+    trial, values = _trial(hanging)
+    config = trial_config(hanging, trial_layer(hanging, values))
+    plain = trial_config(_setup("hanging"), trial_layer(_setup("hanging"), values))
+    assert config["plant"]["subject.mass_kg"] == 60.0 and "subject.mass_kg" not in plain["plant"]
+    placed = trial_config(hanging, trial_layer(hanging, values), tmp_path / "trial")
+    assert (tmp_path / "trial" / "brhl_leg.urdf").samefile(placed["plant"]["urdf_path"])
