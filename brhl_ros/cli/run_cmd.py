@@ -93,6 +93,8 @@ def run_experiment(options: RunOptions) -> RunResult:
         A bad configuration (before anything starts), or a failed run (naming the node; the bag
         so far is kept and named).
     """
+    from ..loop.faults import check_faults, node_freezes
+
     plan = build_run(options)
     config, source = plan.config, plan.source
     graph = run_graph(options)
@@ -126,6 +128,7 @@ def run_experiment(options: RunOptions) -> RunResult:
         if realtime and options.rt_priority
         else None,
         external_timeout_s=options.external_timeout_s,
+        freezes=node_freezes(check_faults(plant.get("faults", []), duration_s)),
     )
     cycle_s = cycle_time_s(float(config["gait_reference"]["cadence_steps_per_min"]))
     enabled = sys.stdout.isatty() if options.progress is None else options.progress
@@ -148,6 +151,8 @@ def run_experiment(options: RunOptions) -> RunResult:
     if plant.get("mode") == "realtime":
         status = outcome.plant_status
         extra_loop["late_commands"] = int(status["late_commands"]) if status else None
+        if outcome.node_freezes:
+            extra_loop["node_freezes"] = outcome.node_freezes
     status = outcome.plant_status
     if status and plant.get("mode", "lockstep") == "lockstep":
         extra_loop["plant_cycles"] = int(status["cycles"])
@@ -280,6 +285,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if loop.get("late_commands") is not None:
         print(
             f"  realtime: {loop['late_commands']} late commands (the previous one stayed in force)"
+        )
+    for f in loop.get("node_freezes", []):
+        if f["stopped_at_s"] is None:
+            print(f"  node freeze: {f['node']} never stopped (the run ended first)")
+            continue
+        print(
+            f"  node freeze: {f['node']} stopped at t = {f['stopped_at_s']:.3f} s "
+            f"(planned {f['planned_start_s']:.3f} s), continued at t = "
+            f"{f['continued_at_s']:.3f} s after {f['frozen_wall_s'] * 1e3:.0f} ms of wall time"
         )
     return exit_codes.INTERRUPTED if result.interrupted else exit_codes.OK
 

@@ -302,7 +302,8 @@ def _faults(config, options: RunOptions, layers, graph: LoopGraph) -> None:
     ------
     ConfigError
         A bad spec, a window outside the run, faults on the hanging rig, a command fault with the
-        passive knee, or a sensor fault without the package's controller (one line). Trips,
+        passive knee, a sensor fault without the package's controller, or a node freeze in
+        lockstep or of a node the run does not start (one line). Trips,
         pushes and belt steps act on any knee.
     """
     from ..config import load_faults_section
@@ -324,6 +325,15 @@ def _faults(config, options: RunOptions, layers, graph: LoopGraph) -> None:
         raise ConfigError(f"fault {sensed[0].spec!r}: sensor faults act on what the package's "
                           "prosthesis controller reads (--ibl echo, impedance or damper); a "
                           "controller of your own can apply brhl_ros.models.sensor_faults itself")
+    mode = options.extra.get("plant", {}).get("mode", config["plant"].get("mode", "lockstep"))
+    for f in (f for f in faults if f.kind == "node_freeze"):
+        if mode != "realtime":
+            raise ConfigError(f"fault {f.spec!r}: a node freeze needs --mode realtime (in "
+                              "lockstep the plant waits for a frozen node: command_delay is "
+                              "its lockstep form)")
+        if f.target not in graph.nodes:
+            raise ConfigError(f"fault {f.spec!r}: this run has no {f.target} node "
+                              f"(its nodes: {', '.join(n for n in graph.nodes if n != 'recorder')})")
     canonical = [f.canonical for f in faults]
     config["plant"]["faults"] = canonical
     config["pam_driver"]["faults"] = list(canonical)

@@ -22,7 +22,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Mapping
+from typing import Callable, Mapping, Sequence
 
 from .. import exit_codes
 from .. import topics as T
@@ -53,6 +53,8 @@ class RunOutcome:
     collapsed: bool = False
     cpu_s_per_node: dict[str, float] = field(default_factory=dict)
     plant_status: dict[str, float] | None = None
+    #: the node freezes as they happened (:meth:`brhl_ros.cli.node_freeze.Freeze.as_dict`)
+    node_freezes: list[dict] = field(default_factory=list)
 
 
 class Supervisor:
@@ -79,6 +81,9 @@ class Supervisor:
         ``{node: SCHED_FIFO priority}`` for the nodes that should run under the real-time policy
         (:func:`brhl_ros.nodes.runtime.apply_realtime_scheduling`); the others keep normal
         scheduling.
+    freezes
+        The node freezes, ``(node, start_ns, duration_s)``
+        (:class:`~brhl_ros.cli.node_freeze.FreezeSchedule`; realtime runs).
     """
 
     def __init__(
@@ -94,7 +99,10 @@ class Supervisor:
         match_timeout_s: float = 30.0,
         sched_priority: dict[str, int] | None = None,
         external_timeout_s: float = 120.0,
+        freezes: Sequence[tuple[str, int, float]] = (),
     ) -> None:
+        from .node_freeze import FreezeSchedule
+
         self.graph = graph
         self.params_file = Path(params_file)
         self.log_dir = Path(log_dir)
@@ -106,6 +114,7 @@ class Supervisor:
         self.match_timeout_s = match_timeout_s
         self.sched_priority = dict(sched_priority or {})
         self.external_timeout_s = external_timeout_s
+        self.freezes = FreezeSchedule(freezes)
         self.outcome = RunOutcome()
         self._stop_requested: list[str] = []
         self._t_first: float | None = None
@@ -180,6 +189,9 @@ class Supervisor:
                 for n in cpu_now
                 if (c := cpu_now.get(n)) is not None and (s := cpu_start.get(n)) is not None
             }
+            clock = watcher.clock_ns if watcher is not None else 0
+            self._signal(group, self.freezes.release(clock, time.monotonic()))
+            out.node_freezes = [f.as_dict() for f in self.freezes.freezes]
             group.stop(["recorder"])  # first, while every publisher still exists
             group.stop_all()
             if watcher is not None:
@@ -196,6 +208,14 @@ class Supervisor:
                 f"node recorder {describe_exit(code)}: {recorder.last_error_line()}"
             )
         return out
+
+    @staticmethod
+    def _signal(group: ProcessGroup, actions) -> None:
+        """Send each freeze action's SIGSTOP or SIGCONT to its node (one that has gone: none)."""
+        for action, node in actions:
+            child = group.children.get(node)
+            if child is not None and child.poll() is None:
+                child.popen.send_signal(signal.SIGSTOP if action == "stop" else signal.SIGCONT)
 
     def _on_signal(self, signum, _frame) -> None:
         self._stop_requested.append(signal.Signals(signum).name)
@@ -290,6 +310,7 @@ class Supervisor:
                 for name, child in group.children.items():
                     cpu_now[name] = child.cpu_time_s() or cpu_now[name]
             clock = watcher.clock_ns
+            self._signal(group, self.freezes.actions(clock, now))
             if clock != last_clock:
                 last_clock, last_advance = clock, now
                 if clock >= self.end_ns and last_cycle_wall is None:

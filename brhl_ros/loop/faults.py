@@ -18,6 +18,8 @@ durations in seconds of simulated time::
     valve_stuck:flexor@3.0+0.2                the flexor's pressure held at its 3.0 s value
     valve_leak:both@3.0+1.0,tau=0.5           both muscles leak (time constant 0.5 s)
     valve_supply:both@3.0+1.0,pressure=400    the supply drops to 400 kPa
+    node_freeze:ibl_controller@2.0+0.2        the controller's process stopped (SIGSTOP) for
+                                              200 ms of wall time (realtime runs only)
 
 ``START`` is seconds, or a gait event of the walking reference: ``LEG_hsN`` the N-th heel strike
 (N >= 1, counted from t = 0) of the ``artificial`` or ``bionic`` leg, optionally ``+P%`` of the
@@ -59,6 +61,10 @@ SENSOR_FAULT_KINDS = tuple(f"sensor_{k}" for k in SENSOR_KINDS)
 PERTURBATION_KINDS = ("trip", "push", "belt_step", "belt_ramp")
 #: The artificial knee's valve faults (the PAM driver's: :mod:`brhl_ros.models.valve_faults`).
 VALVE_FAULT_KINDS = tuple(f"valve_{k}" for k in VALVE_KINDS)
+#: The processes a node freeze may stop (``brhl run``'s supervisor sends SIGSTOP, then SIGCONT):
+#: the loop's nodes of the package. Not the recorder (the bag: what it missed would be lost, not
+#: measured), nor a controller of the user's own (not a process the run started).
+FREEZE_TARGETS = ("plant", "pid_controller", "pam_driver", "gait_reference", "ibl_controller")
 #: The command slots a command fault may name: the prosthesis's knee command, the hips' torques
 #: (both legs', one message), the artificial knee's muscle pressures.
 COMMAND_TARGETS = ("knee", "hips", "pam")
@@ -66,7 +72,8 @@ FAULT_TARGETS = {"command_loss": COMMAND_TARGETS, "command_delay": COMMAND_TARGE
                  **{k: SENSES for k in SENSOR_FAULT_KINDS},
                  "trip": ("bionic_foot", "artificial_foot"), "push": ("pelvis", "trunk"),
                  "belt_step": ("belt",), "belt_ramp": ("belt",),
-                 **{k: VALVES for k in VALVE_FAULT_KINDS}}
+                 **{k: VALVES for k in VALVE_FAULT_KINDS},
+                 "node_freeze": FREEZE_TARGETS}
 #: The options each kind takes (``,KEY=VALUE``); ``at`` (every kind) names the gait event a
 #: resolved start came from.
 FAULT_OPTIONS = {"sensor_noise": ("sigma", "seed"), "sensor_bias": ("offset",),
@@ -343,6 +350,7 @@ FAULT_MESSAGES = {
     "sensor_bias": "bias on the prosthesis's reading",
     "sensor_stuck": "the prosthesis's reading stuck",
     "sensor_dropout": "no reading for the prosthesis",
+    "node_freeze": "node {target} frozen (SIGSTOP, the window planned)",
 }
 
 
@@ -408,6 +416,18 @@ class CommandSlot:
                 self.delayed += 1
                 return history.get(stamp_ns - n * self._period)
         return command
+
+
+def node_freezes(faults: Sequence[Fault]) -> tuple[tuple[str, int, float], ...]:
+    """Return the node freezes as ``(node, start_ns, duration_s)``, in order of start.
+
+    The start is simulated time (the supervisor stops the process once ``/clock`` reaches it),
+    the duration wall time: a frozen plant stops the clock itself.
+    """
+    return tuple(sorted(
+        ((f.target, f.window_ns[0], f.duration_s) for f in faults if f.kind == "node_freeze"),
+        key=lambda x: x[1],
+    ))
 
 
 def perturbations(faults: Sequence[Fault]) -> tuple[tuple[str, str, int, int, float], ...]:

@@ -75,6 +75,38 @@ def test_command_and_sensor_faults_act_as_specified_in_the_bag_and_the_summary(t
     assert all(r["collapsed"] is False for r in sec["faults"])
 
 
+def test_a_frozen_controller_trips_the_watchdog_in_a_realtime_run(tmp_path):
+    """A realtime run stops the controller 200 ms (SIGSTOP): the watchdog trips, the run ends."""
+    # The freeze is stopped once the clock reaches 1.0 s and continued after 0.2 s of wall time;
+    # with no command for more than the watchdog's 20 ms (4 periods) inside it, the watchdog must
+    # trip, between the stop and the continue plus 20 ms; /diagnostics names the planned window.
+    out = tmp_path / "run"
+    r = subprocess.run(
+        [str(Path(sys.executable).parent / "brhl"), "run", "--rig", "biped", "--ibl", "damper",
+         "--mode", "realtime", "--cycles", "2", "--fault", "node_freeze:ibl_controller@1.0+0.2",
+         "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "node freeze: ibl_controller stopped at t = " in r.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    (freeze,) = summary["loop"]["node_freezes"]
+    assert freeze["node"] == "ibl_controller" and freeze["stopped_at_s"] >= 1.0
+    assert freeze["frozen_wall_s"] >= 0.2 and freeze["continued_at_s"] > freeze["stopped_at_s"]
+    wd = summary["ibl"]["watchdog"]
+    assert wd["trips"] >= 1
+    # (a realtime run may trip it elsewhere too, on commands late by 4 periods: one trip at least
+    # starts inside the freeze)
+    assert any(freeze["stopped_at_s"] < a <= freeze["continued_at_s"] + 0.02
+               for a, _ in wd["windows"]), wd["windows"]
+    names = set()
+    for m in read_messages(out / "bag", topics=[T.DIAGNOSTICS]):
+        msg = deserialize_message(m.data, DiagnosticArray)
+        names.update(s.name for s in msg.status if s.level != b"\x00")
+    assert {"bionic_knee: watchdog", "fault: node_freeze ibl_controller"} <= names
+    assert summary["faults"]["faults"][0]["spec"] == "node_freeze:ibl_controller@1+0.2"
+
+
 def test_brhl_faults_prints_the_table_and_writes_its_files(tmp_path):
     """The faults command prints its table and writes the summary, the CSV and the figure."""
     # ``brhl faults`` with one given fault: the fault-free and the faulty run, one table row

@@ -66,3 +66,25 @@ def test_a_set_value_that_is_not_yaml_is_refused():
     """A --set value YAML cannot read is one ConfigError quoting the item."""
     with pytest.raises(ConfigError, match=r"--set 'pid_controller.knee.kp:=\[1,': the value is not"):
         parse_set(["pid_controller.knee.kp:=[1,"])
+
+
+@pytest.mark.parametrize("ibl, mode, fault, words", [
+    ("damper", None, "node_freeze:ibl_controller@1+0.2", "a node freeze needs --mode realtime"),
+    ("passive", "realtime", "node_freeze:ibl_controller@1+0.2",
+     "this run has no ibl_controller node"),
+    ("passive", None, "command_loss:knee@1+0.1", "the passive knee takes no command"),
+    ("passive", None, "sensor_bias:knee_angle@1+0.1", "sensor faults act on what the package's"),
+])
+def test_a_fault_the_run_cannot_apply_is_refused_before_it_starts(ibl, mode, fault, words):
+    """A freeze in lockstep or of a node not started, a command or sensor fault with no controller."""
+    options = RunOptions(rig="biped", ibl=ibl, mode=mode, cycles=4, faults=[fault])
+    with pytest.raises(ConfigError, match=words) as exc:
+        build_config(options)
+    assert fault in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_a_node_freeze_goes_to_the_plant_in_a_realtime_run():
+    """In realtime a freeze of the controller is checked and given the plant, canonical."""
+    config, _ = build_config(RunOptions(rig="biped", ibl="damper", mode="realtime", cycles=4,
+                                        faults=["node_freeze:ibl_controller@1.0+0.2"]))
+    assert config["plant"]["faults"] == ["node_freeze:ibl_controller@1+0.2"]
