@@ -539,11 +539,16 @@ def suite_specs(heel_strike: int, kinds: Sequence[str] = ()) -> list[tuple[str, 
     Raises
     ------
     ConfigError
-        An unknown kind in ``kinds``, or a heel strike below 1.
+        An unknown kind in ``kinds``, a kind the suite does not run, or a heel strike below 1.
     """
     unknown = sorted(set(kinds) - set(FAULT_TARGETS))
     if unknown:
         raise ConfigError(f"fault kind ({unknown[0]!r}) must be one of {', '.join(FAULT_TARGETS)}")
+    outside = [k for k in kinds if k not in {kind for kind, _, _ in SUITE}]
+    if outside:
+        raise ConfigError(f"fault kind ({outside[0]!r}) is not in the suite, which runs in the "
+                          "one-process loop (a node freeze needs a realtime brhl run: "
+                          "brhl run --mode realtime --fault node_freeze:NODE@START+DURATION)")
     if heel_strike < 1:
         raise ConfigError(f"heel strike ({heel_strike}) must be >= 1")
     return [

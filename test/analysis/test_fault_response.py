@@ -83,6 +83,14 @@ def test_the_suite_is_every_kind_on_every_target_at_two_moments():
         "sensor_stuck:pylon_load"}
 
 
+def test_a_kind_the_suite_cannot_run_is_refused():
+    """--kind node_freeze: refused in one line, pointing to a realtime brhl run."""
+    from brhl_ros.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="'node_freeze'.* is not in the suite.*--mode realtime"):
+        suite_specs(3, ["node_freeze"])
+
+
 def test_the_guide_force_change_is_the_means_before_and_after_the_first_stride():
     """The guide's mean force, in weights, over three strides before and from a stride after."""
     from brhl_ros.analysis.fault_response import guide_force_change
