@@ -286,6 +286,13 @@ def build_run(options: RunOptions, graph: LoopGraph | None = None) -> RunPlan:
     _faults(config, options, layers, graph)
     for node, values in options.extra.items():
         config.setdefault(node, {}).update(values)
+    if graph.rig is Rig.BIPED:  # after --set: the reference planned for the rig that runs
+        from ..params.ibl_controller import REFERENCE_NODES
+        from ..params.plant import reference_plan
+
+        plan = reference_plan(with_defaults(plant_params.PARAMS, config["plant"]))
+        for node in REFERENCE_NODES:
+            config[node].update(plan)
     for node in config:  # what the command line changed, checked with the same rules as a file
         check_node_params(node, config[node], "command line")
     return RunPlan(config, source, personal)

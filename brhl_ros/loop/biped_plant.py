@@ -315,14 +315,16 @@ def biped_plant(values: Mapping[str, Any]) -> BipedPlant:
     Raises
     ------
     ParameterError
-        If a parameter or the URDF is not usable (the message names it).
+        If a parameter or the URDF is not usable, or the ``plan.*`` parameters are not the
+        rig's (the message names it).
     """
-    from ..params.plant import biped_settings, biped_geometry
+    from ..params.plant import biped_settings, biped_geometry, check_reference_plan
     from ..resources import share_file
     from ..sim.walking_reference import design_for, walking_reference
     from .plant import plant_timing
 
     urdf = values["biped.urdf_path"] or str(share_file("urdf", "brhl_biped.urdf"))
+    check_reference_plan(values)
     timing = plant_timing(values)
     settings = biped_settings(values)
     sim = BipedSim(urdf, settings, biped_geometry(values))

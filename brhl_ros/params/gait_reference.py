@@ -5,12 +5,13 @@ from __future__ import annotations
 import math
 
 from ..models import gait
-from .rig import BIONIC_KNEE_MODEL_PARAM, RIG_PARAM
+from .rig import BIONIC_KNEE_MODEL_PARAM, PLAN_PARAMS, RIG_PARAM
 from .schema import ParamSpec
 
 PARAMS = (
     RIG_PARAM,
     BIONIC_KNEE_MODEL_PARAM,
+    *PLAN_PARAMS,
     ParamSpec(
         "cadence_steps_per_min",
         gait.DEFAULT_CADENCE,

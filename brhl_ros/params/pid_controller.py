@@ -9,7 +9,7 @@ from ..errors import ParameterError
 from ..models.pid import ANTIWINDUP_MODES, DERIVATIVE_MODES, PidGains
 from ..rigs import Rig
 from ..models.gait import CADENCE_MAX, CADENCE_MIN
-from .rig import BIONIC_KNEE_MODEL_PARAM, RIG_PARAM
+from .rig import BIONIC_KNEE_MODEL_PARAM, PLAN_PARAMS, RIG_PARAM
 from .schema import ParamSpec
 
 JOINTS = topics.CONTROLLED_JOINTS  # (hip, knee)
@@ -80,6 +80,7 @@ PARAMS = (
     (
         RIG_PARAM,
         BIONIC_KNEE_MODEL_PARAM,
+        *PLAN_PARAMS,
         ParamSpec(
             "feedforward",
             True,

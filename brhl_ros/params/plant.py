@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from ..errors import ParameterError
 from ..models import gait
 from ..models.ankle_push_off import AnklePushOffParams
 from ..models.leg import REFERENCE_LEG
@@ -18,7 +19,7 @@ from ..sim.biped_geometry import BipedGeometry
 from ..sim.biped_settings import BipedSettings, ProstheticKneeSettings
 from ..sim.settings import ANKLE_MODES, BUMPER_ENGAGE_MAX_RAD, SimSettings
 from ..rigs import Rig
-from .rig import BIONIC_KNEE_MODEL_PARAM, RIG_PARAM
+from .rig import BIONIC_KNEE_MODEL_PARAM, PLAN_PARAMS, RIG_PARAM
 from .schema import ParamSpec
 
 _LEG = REFERENCE_LEG
@@ -28,6 +29,7 @@ _SIM = SimSettings()  # the simulation defaults the parameters below start from
 PARAMS = (
     RIG_PARAM,
     BIONIC_KNEE_MODEL_PARAM,
+    *PLAN_PARAMS,
     ParamSpec(
         "mode",
         "lockstep",
@@ -346,8 +348,6 @@ def steps_per_period(period_s: float, physics_dt_s: float) -> int | None:
 
 def validate_params(values: Mapping[str, Any]) -> str | None:
     """Cross-field rules of the plant's parameters (why they are not allowed, or None)."""
-    from ..errors import ParameterError
-
     if steps_per_period(values["period_s"], values["physics_dt_s"]) is None:
         return (
             f"period_s ({values['period_s']}) must be an integer multiple of physics_dt_s "
@@ -386,6 +386,64 @@ def biped_geometry(values: Mapping[str, Any]) -> BipedGeometry:
         pelvis_mass_kg=float(values["biped.pelvis_mass_kg"]),
         trunk_mass_kg=float(values["biped.trunk_mass_kg"]),
     )
+
+
+def reference_plan(values: Mapping[str, Any]) -> dict[str, float]:
+    """Return the ``plan.*`` values of this node's rig: what the walking reference plans for.
+
+    The weight is the mass the rig's URDF puts on the slider times 9.81
+    (:func:`~brhl_ros.sim.biped_geometry.slider_mass_kg`, rounded to 1e-6 N), the support and
+    the feet's stiffnesses are the plant's own ``biped.*`` values
+    (:data:`~brhl_ros.params.rig.PLAN_PARAMS`). ``brhl run`` gives them to every node that
+    builds the reference.
+
+    Raises
+    ------
+    UrdfError
+        If the rig's URDF cannot be read.
+    """
+    from ..resources import share_file
+    from ..sim.biped_geometry import slider_mass_kg
+    from ..sim.walking_reference import G0_M_S2
+
+    urdf = values["biped.urdf_path"] or str(share_file("urdf", "brhl_biped.urdf"))
+    return {
+        "plan.weight_n": round(slider_mass_kg(urdf) * G0_M_S2, 6),
+        "plan.bws_fraction": float(values["biped.bws_fraction"]),
+        "plan.heel_stiffness_n_m": float(values["biped.heel_stiffness_n_m"]),
+        "plan.sole_stiffness_n_m": float(values["biped.sole_stiffness_n_m"]),
+    }
+
+
+def check_reference_plan(values: Mapping[str, Any]) -> None:
+    """Refuse ``plan.*`` values that are not this node's rig's (:func:`reference_plan`).
+
+    A reference planned for other feet or another weight puts the loaded rig at another height
+    and shares the load otherwise than planned; ``brhl run`` sets them from the rig, a launch of
+    its own must give every node that builds the reference the same ones.
+
+    Raises
+    ------
+    ParameterError
+        Naming the first ``plan.*`` parameter, its value (0: the default rig's, resolved) and the
+        rig's.
+    """
+    from ..sim.walking_reference import design_for
+
+    got, rig = design_for(values), design_for(reference_plan(values))
+    pairs = (
+        ("plan.weight_n", got.planned_weight_n, rig.planned_weight_n),
+        ("plan.bws_fraction", got.planned_support_fraction, rig.planned_support_fraction),
+        ("plan.heel_stiffness_n_m", got.foot.heel_stiffness_n_m, rig.foot.heel_stiffness_n_m),
+        ("plan.sole_stiffness_n_m", got.foot.sphere_stiffness_n_m, rig.foot.sphere_stiffness_n_m),
+    )
+    for name, a, b in pairs:
+        if abs(a - b) > 1e-9 * max(abs(a), abs(b), 1.0):
+            raise ParameterError(
+                f"{name} ({values.get(name)!r}, i.e. {a:g}) must be the rig's {b:g}: the walking "
+                "reference would plan the stances for another rig (brhl run sets plan.* from the "
+                "plant's biped.* and URDF; give every node that builds the reference the same)"
+            )
 
 
 def biped_settings(values: Mapping[str, Any]) -> BipedSettings:

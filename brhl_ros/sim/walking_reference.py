@@ -85,7 +85,7 @@ the rig's default belt speed (:func:`default_belt_speed_m_s`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -93,7 +93,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..models.gait import GaitReference, fit_fourier
 from ..models.foot_compliance import FootCompliance
-from ..models.leg import BODY_MASS_KG, REFERENCE_LEG
+from ..models.leg import REFERENCE_LEG
 from ..tables import read_winter_table
 from .walking_kinematics import PlanarLegs, lowest_point
 
@@ -116,7 +116,7 @@ DESIGN_STEP_LENGTH_M = 0.85 * 60.0 / 105.0
 #: mass accelerates as the fore-aft ground forces of Winter's gait ask; ``cosine`` = ``v_0 (1 + m
 #: cos 4 pi s)`` (``speed_modulation`` m).
 PACES = ("winter", "cosine")
-#: Standard gravity (m/s^2): the planned weight is the reference person's mass times it.
+#: Standard gravity (m/s^2): the planned weight is the rig's mass on its feet times it.
 G0_M_S2 = 9.81
 
 
@@ -306,8 +306,12 @@ class CarriedDesign:
         (fractions of its cycle). 0.18 (Winter's foot flat is at about 8 %): over 0.08 the pelvis
         fell onto the flat foot (first peak 1.8 BW); 0.12 gave 1.83, 0.24 2.06.
     planned_weight_n, planned_carriage_mass_kg
-        The weight the plan shares between the feet (Winter's share, :func:`winter_load_share`)
-        and the guide carriage's mass left out of the legs' chains.
+        The weight the plan shares between the feet (Winter's share, :func:`winter_load_share`;
+        by default the default rig's, :func:`default_rig_weight_n`; a run's is its rig's,
+        :func:`design_for`) and the guide carriage's mass left out of the legs' chains.
+    planned_support_fraction
+        The share of the weight the slider's body-weight support carries (the plant's
+        ``biped.bws_fraction``): the feet are planned to carry the rest.
     foot
         The feet's static compliance (:func:`rig_foot_compliance`): each stance foot is planned
         that far below the belt under its planned load, so the loaded rig is at the planned height.
@@ -351,7 +355,8 @@ class CarriedDesign:
     toe_off: float = 0.60
     foot_flat: float = 0.18
     heel_rise: float = 0.40
-    planned_weight_n: float = BODY_MASS_KG * G0_M_S2
+    planned_weight_n: float = field(default_factory=lambda: default_rig_weight_n())
+    planned_support_fraction: float = 0.0
     planned_carriage_mass_kg: float = 5.0
     foot: FootCompliance = field(default_factory=rig_foot_compliance)
     contact_tolerance_m: float = 0.0005
@@ -406,6 +411,9 @@ class CarriedDesign:
             )
         if not self.planned_weight_n > 0.0:
             raise ParameterError(f"planned_weight_n ({self.planned_weight_n}) must be > 0 N")
+        if not 0.0 <= self.planned_support_fraction <= 0.9:
+            raise ParameterError(f"planned_support_fraction ({self.planned_support_fraction}) "
+                                 "must be in [0, 0.9]")
         if self.bionic_knee_model not in BIONIC_KNEE_MODELS:
             raise ParameterError(
                 f"bionic_knee_model ({self.bionic_knee_model!r}) must be one of "
@@ -533,8 +541,9 @@ class _Construction:
         table = read_winter_table()
         #: the planned vertical load of each foot on the grid (N): Winter's share of the weight
         self.share = np.array([winter_load_share(i * ds, table) for i in range(n)])
-        self.load_a = self.share * design.planned_weight_n
-        self.load_b = (1.0 - self.share) * design.planned_weight_n
+        on_feet_n = design.planned_weight_n * (1.0 - design.planned_support_fraction)
+        self.load_a = self.share * on_feet_n
+        self.load_b = (1.0 - self.share) * on_feet_n
         self.notes: dict[str, int] = dict.fromkeys(
             ("hip_clipped_artificial", "hip_clipped_bionic", "ankle_clipped", "depth_dropped",
              "heel_rise"), 0
@@ -1125,14 +1134,16 @@ class WalkingReference:
     def _plan_loads(self, c: "_Construction", grid: list[float]) -> None:
         r"""Plan the feet's ground forces from the whole rig's centre of mass (Newton).
 
-        .. math:: F_x = M_x \ddot x_c, \qquad F_z = M_z (g + \ddot z_c)
+        .. math:: F_x = M_x \ddot x_c, \qquad F_z = M_z (g + \ddot z_c) - f W
 
         with ``x_c``, ``z_c`` the centre of mass of the pelvis (its designed travel and height,
         :meth:`pace_profile`, :meth:`height_profile`) and both legs (their reference angles; the
         bionic knee as modelled in stance, Winter's half a cycle later in swing), ``M_z`` the
         planned weight's mass and ``M_x`` that plus the fore-aft carriage (it moves with the
         pelvis), both smoothed like the angles (``harmonics``) and differentiated analytically;
-        each foot takes Winter's share of both components (:func:`winter_load_share`).
+        ``f W`` the slider's constant body-weight support
+        (:attr:`CarriedDesign.planned_support_fraction` of the planned weight); each foot takes
+        Winter's share of both components (:func:`winter_load_share`).
         """
         d = self.design
         legs_x, legs_z, (mx, mz) = self._legs_com(c, grid)
@@ -1142,6 +1153,7 @@ class WalkingReference:
         self._com_x = _Series.fit(xs, d.harmonics, self.cycle_s)
         self._com_z = _Series.fit(zs, d.harmonics, self.cycle_s)
         self._masses = (float(mx), float(mz))
+        self._support_n = d.planned_support_fraction * d.planned_weight_n
         phases = np.linspace(0.0, 1.0, 501)
         table = read_winter_table()
         self._share = (phases, np.array([winter_load_share(p, table) for p in phases]))
@@ -1157,7 +1169,7 @@ class WalkingReference:
         t = t_s + self._offset_s
         mx, mz = self._masses
         fx = mx * self._com_x(t)[2]
-        fz = mz * (G0_M_S2 + self._com_z(t)[2])
+        fz = mz * (G0_M_S2 + self._com_z(t)[2]) - self._support_n
         w = float(np.interp(self.phase(t_s), *self._share))
         return (w * fx, w * fz), ((1.0 - w) * fx, (1.0 - w) * fz)
 
@@ -1256,9 +1268,53 @@ class WalkingReference:
         return height
 
 
+def default_rig_weight_n() -> float:
+    """Return the default walking rig's weight on its feet (N): its URDF's slider mass x 9.81.
+
+    The mass of every link the vertical slider carries in ``urdf/brhl_biped.urdf``
+    (:func:`~brhl_ros.sim.biped_geometry.slider_mass_kg`), 75.0014 kg: the weight
+    :func:`brhl_ros.params.plant.reference_plan` gives the default rig, rounded as it rounds.
+    """
+    global _DEFAULT_WEIGHT_N
+    if _DEFAULT_WEIGHT_N is None:
+        from ..resources import share_file
+        from .biped_geometry import slider_mass_kg
+
+        _DEFAULT_WEIGHT_N = round(slider_mass_kg(share_file("urdf", "brhl_biped.urdf")) * G0_M_S2,
+                                  6)
+    return _DEFAULT_WEIGHT_N
+
+
+_DEFAULT_WEIGHT_N: float | None = None
+
+
 def design_for(values) -> CarriedDesign:
-    """Return the default design with a node's ``bionic_knee_model`` parameter (or the default)."""
-    return CarriedDesign(bionic_knee_model=str(values.get("bionic_knee_model", "preswing")))
+    """Return the design of a node's ``bionic_knee_model`` and ``plan.*`` parameters.
+
+    ``plan.weight_n`` is the rig's weight (:attr:`CarriedDesign.planned_weight_n`),
+    ``plan.bws_fraction`` the share the body-weight support takes off the feet,
+    ``plan.heel_stiffness_n_m`` and ``plan.sole_stiffness_n_m`` the feet's compliance the sinks
+    are planned for (:attr:`CarriedDesign.foot`); absent or 0, the default rig's
+    (:func:`default_rig_weight_n`, no support, :func:`rig_foot_compliance`); everything else the
+    default design's.
+    """
+    def given(key: str) -> float | None:
+        v = float(values.get(key, 0.0) or 0.0)
+        return v if v > 0.0 else None
+
+    foot = rig_foot_compliance()
+    heel, sole = given("plan.heel_stiffness_n_m"), given("plan.sole_stiffness_n_m")
+    foot = replace(
+        foot,
+        heel_stiffness_n_m=foot.heel_stiffness_n_m if heel is None else heel,
+        sphere_stiffness_n_m=foot.sphere_stiffness_n_m if sole is None else sole,
+    )
+    return CarriedDesign(
+        bionic_knee_model=str(values.get("bionic_knee_model", "preswing")),
+        planned_weight_n=given("plan.weight_n") or default_rig_weight_n(),
+        planned_support_fraction=given("plan.bws_fraction") or 0.0,
+        foot=foot,
+    )
 
 
 #: References built in this process, by rig (URDF file and its contents' stamp, geometry),

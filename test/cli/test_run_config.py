@@ -88,3 +88,30 @@ def test_a_node_freeze_goes_to_the_plant_in_a_realtime_run():
     config, _ = build_config(RunOptions(rig="biped", ibl="damper", mode="realtime", cycles=4,
                                         faults=["node_freeze:ibl_controller@1.0+0.2"]))
     assert config["plant"]["faults"] == ["node_freeze:ibl_controller@1+0.2"]
+
+
+def test_every_node_that_builds_the_reference_plans_for_the_rig_that_runs():
+    """--set plant.biped.sole_stiffness_n_m and bws_fraction reach plan.* of the three nodes."""
+    from brhl_ros.params.ibl_controller import REFERENCE_NODES
+
+    config, _ = build_config(RunOptions(rig="biped", cycles=2, extra=parse_set([
+        "plant.biped.sole_stiffness_n_m:=30000.0", "plant.biped.bws_fraction:=0.2"])))
+    for node in REFERENCE_NODES:
+        assert config[node]["plan.sole_stiffness_n_m"] == 30000.0, node
+        assert config[node]["plan.bws_fraction"] == 0.2, node
+        assert config[node]["plan.weight_n"] == config["plant"]["plan.weight_n"] > 700.0
+
+
+def test_the_plant_refuses_a_plan_that_is_not_its_rigs():
+    """A plant on 30 kN/m soles with the reference planned for the default: refused, named."""
+    from brhl_ros.errors import ParameterError
+    from brhl_ros.params import plant as plant_params
+    from brhl_ros.params.plant import check_reference_plan
+    from brhl_ros.params.schema import with_defaults
+
+    values = with_defaults(plant_params.PARAMS, {"rig": "biped",
+                                                 "biped.sole_stiffness_n_m": 30000.0})
+    with pytest.raises(ParameterError, match=r"plan.sole_stiffness_n_m \(0.0, i.e. 150000\) must "
+                                             r"be the rig's 30000"):
+        check_reference_plan(values)
+    check_reference_plan({**values, **plant_params.reference_plan(values)})

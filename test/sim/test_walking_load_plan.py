@@ -58,3 +58,40 @@ def test_the_planned_forces_carry_the_weight_and_balance_fore_aft_over_a_cycle()
     assert (forces[:, :, 1] >= 0.0).all()  # no foot is planned to pull on the belt
     pace = np.array([ref.pace_profile()(t) for t in ts])
     assert np.abs(pace.mean(axis=0)).max() < 1e-12
+
+
+def test_the_plan_parameters_set_the_weight_support_and_feet_planned_for():
+    """plan.* set the design's weight, support share and feet; 0 or absent, the default rig's."""
+    from brhl_ros.sim.walking_reference import design_for, default_rig_weight_n, rig_foot_compliance
+
+    default = design_for({})
+    assert default.planned_weight_n == default_rig_weight_n() == pytest.approx(75.0014 * 9.81,
+                                                                               abs=1e-3)
+    assert default.foot == rig_foot_compliance() and default.planned_support_fraction == 0.0
+    assert design_for({"plan.weight_n": 0.0, "plan.sole_stiffness_n_m": 0.0}) == default
+    got = design_for({"plan.weight_n": 900.0, "plan.bws_fraction": 0.2,
+                      "plan.heel_stiffness_n_m": 40000.0, "plan.sole_stiffness_n_m": 30000.0})
+    assert (got.planned_weight_n, got.planned_support_fraction) == (900.0, 0.2)
+    assert (got.foot.heel_stiffness_n_m, got.foot.sphere_stiffness_n_m) == (40000.0, 30000.0)
+
+
+def test_a_supported_softer_footed_rig_is_planned_lower_on_less_load():
+    """Support 0.2: the feet are planned to carry 0.8 W; soles at 30 kN/m: the pelvis sits lower.
+
+    The cycle mean of both feet's planned vertical force is the weight on the feet, (1 - 0.2) W.
+    Softer spheres sink deeper under the same load (9.8 mm more on the sole alone under W, 0.85
+    mm flat), so the planned pelvis is lower on average over the cycle.
+    """
+    import numpy as np
+
+    from brhl_ros.sim.walking_reference import design_for, load_walking_reference
+
+    base = load_walking_reference(105.0, design=design_for({}))
+    soft = load_walking_reference(105.0, design=design_for(
+        {"plan.bws_fraction": 0.2, "plan.sole_stiffness_n_m": 30000.0}))
+    ts = np.linspace(0.0, base.cycle_s, 401)[:-1]
+    forces = np.array([soft.planned_foot_forces(t) for t in ts])
+    assert forces[:, :, 1].sum(axis=1).mean() == pytest.approx(
+        0.8 * soft.design.planned_weight_n, rel=1e-9)
+    hb, hs = base.height_profile(0.0), soft.height_profile(0.0)
+    assert np.mean([hb(t)[0] - hs(t)[0] for t in ts]) > 0.0
