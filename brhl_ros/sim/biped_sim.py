@@ -54,7 +54,16 @@ from ..models.leg import REFERENCE_LEG
 from ..units import rad_to_deg
 from .biped_geometry import BipedGeometry
 from .biped_settings import BipedSettings
-from .fourbar_knee import LOOP_JOINTS, PamKneeDrive, drive_split
+from .engine import (
+    BodyTables,
+    load_urdf,
+    release_motors,
+    reset_engine,
+    transform_point,
+    urdf_file,
+    zero_damping,
+)
+from .fourbar_knee import FourBarAssembly
 from .leg_geometry import leg_geometry
 from .prosthetic_knee import ProstheticKnee
 
@@ -84,20 +93,10 @@ _TORQUE_JOINTS = (
     "pelvis_x",
 )
 FOOT_LINKS = (("artificial_foot", "artificial_heel"), ("bionic_foot", "bionic_heel"))
-
-
-def _apply(pos, orn, v) -> tuple[float, float, float]:
-    """Return ``pos + R(orn) v`` (orn a unit quaternion x, y, z, w)."""
-    x, y, z, w = orn
-    vx, vy, vz = v
-    tx = 2.0 * (y * vz - z * vy)
-    ty = 2.0 * (z * vx - x * vz)
-    tz = 2.0 * (x * vy - y * vx)
-    return (
-        pos[0] + vx + w * tx + y * tz - z * ty,
-        pos[1] + vy + w * ty + z * tx - x * tz,
-        pos[2] + vz + w * tz + x * ty - y * tx,
-    )
+#: The prefix of the artificial leg's URDF names (its four-bar knee's among them).
+ARTIFICIAL = "artificial_"
+#: The command that generates the rig's URDF (named in the errors).
+URDF_COMMAND = "brhl urdf --rig biped"
 
 
 class BipedState:
@@ -172,14 +171,8 @@ class BipedSim:
                 f"{g.heel_pad_mass_kg / s.physics_dt_s:g} N s/m (c h / m_pad = {pad_ratio:.2f} "
                 "must be < 1 for a stable step); apply it implicitly (heel_damping_implicit)"
             )
-        path = Path(urdf_path)
         #: the URDF the rig was loaded from
-        self.urdf_path = path
-        if not path.is_file():
-            raise ParameterError(
-                f"URDF file ({path}) does not exist (generate it with "
-                f"`brhl urdf --rig biped --out {path}`)"
-            )
+        self.urdf_path = path = urdf_file(urdf_path, URDF_COMMAND)
         from .viewer import WalkView, connect
 
         self._cid = cid = connect(p, s.gui)
@@ -196,19 +189,7 @@ class BipedSim:
 
     # ------------------------------------------------------------------ set-up
     def _load(self, p, cid, path: Path, s: BipedSettings, g: BipedGeometry, leg) -> None:
-        p.resetSimulation(physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -s.gravity_m_s2, physicsClientId=cid)
-        p.setPhysicsEngineParameter(
-            fixedTimeStep=s.physics_dt_s,
-            numSolverIterations=s.solver_iterations,
-            numNonContactInnerIterations=s.inner_iterations,
-            numSubSteps=0,
-            erp=s.erp,
-            contactERP=s.contact_erp,
-            frictionERP=s.friction_erp,
-            deterministicOverlappingPairs=1,
-            physicsClientId=cid,
-        )
+        reset_engine(p, cid, s, contact_erp=s.contact_erp, friction_erp=s.friction_erp)
         # the floor: a static box 200 m long, its top face at z = 0
         half = (100.0, 1.0, 0.05)
         col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
@@ -219,36 +200,14 @@ class BipedSim:
             self.floor, -1, lateralFriction=g.foot_lateral_friction, restitution=0.0,
             physicsClientId=cid,
         )
-        try:
-            self.body = body = p.loadURDF(
-                str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
-                physicsClientId=cid,
-            )
-        except p.error:
-            raise ParameterError(
-                f"URDF {path} cannot be loaded (regenerate it with `brhl urdf --rig biped`)"
-            ) from None
-        self.joint_index, self.link_index = {}, {}
-        movable = []
-        for i in range(p.getNumJoints(body, physicsClientId=cid)):
-            info = p.getJointInfo(body, i, physicsClientId=cid)
-            self.joint_index[info[1].decode()] = i
-            self.link_index[info[12].decode()] = i
-            if info[2] != p.JOINT_FIXED:
-                movable.append(i)
+        self.body = body = load_urdf(p, cid, path, f"regenerate it with `{URDF_COMMAND}`")
+        tables = BodyTables.read(p, cid, body)
+        movable = tables.movable
         needed = set(_STEP_JOINTS) | set(_TORQUE_JOINTS) | {"artificial_hip"}
-        missing = sorted(n for n in needed if n not in self.joint_index)
-        if missing:
-            raise ParameterError(
-                f"URDF {path} lacks {', '.join(missing)} (regenerate it with "
-                "`brhl urdf --rig biped`)"
-            )
+        tables.require(path, URDF_COMMAND, sorted(needed))
+        self.joint_index, self.link_index = tables.joint_index, tables.link_index
         j, lk = self.joint_index, self.link_index
-        for link in range(-1, p.getNumJoints(body, physicsClientId=cid)):
-            p.changeDynamics(
-                body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
-                physicsClientId=cid,
-            )
+        zero_damping(p, cid, body)
         for foot, heel in FOOT_LINKS:
             for name in (foot, heel):
                 p.changeDynamics(
@@ -260,9 +219,7 @@ class BipedSim:
                     contactDamping=s.sole_damping_n_s_m,
                     physicsClientId=cid,
                 )
-        p.setJointMotorControlArray(
-            body, movable, p.VELOCITY_CONTROL, forces=[0.0] * len(movable), physicsClientId=cid
-        )
+        release_motors(p, cid, body, movable)
         self._pitch = "pelvis_pitch" in j and p.getJointInfo(
             body, j["pelvis_pitch"], physicsClientId=cid
         )[2] != p.JOINT_FIXED
@@ -272,31 +229,17 @@ class BipedSim:
                 targetVelocity=0.0, force=1.0e4, positionGain=1.0, velocityGain=1.0,
                 physicsClientId=cid,
             )
-        # the four-bar's cut joint
-        self._post_link, self._shank_link = lk["artificial_posterior_bar"], lk["artificial_shank"]
-        self._post_point = leg.closure_on_posterior_bar_m
-        self._shank_point = leg.closure_on_shank_m
-        cons = p.createConstraint(
-            body,
-            self._post_link,
-            body,
-            self._shank_link,
-            p.JOINT_POINT2POINT,
-            (0.0, 0.0, 0.0),
-            self._in_com_frame(self._post_link, self._post_point),
-            self._in_com_frame(self._shank_link, self._shank_point),
-            physicsClientId=cid,
+        #: the artificial leg's four-bar knee: the cut joint, its closure, the drive
+        self.fourbar = knee = FourBarAssembly(
+            p, cid, body, j, lk, leg, s.constraint_max_force_n, ARTIFICIAL,
+            closure_from_world_points=True,
         )
-        p.changeConstraint(cons, maxForce=s.constraint_max_force_n, physicsClientId=cid)
-        loop = {name: j["artificial_" + name] for name in LOOP_JOINTS}
-        free = [i for i in movable if i not in loop.values()]
-        self._drive_range = leg.limits_rad["fourbar_drive"]
-        split = drive_split(p, cid, body, loop, free, self._drive_range, self._knee)
-        self.drive = PamKneeDrive(
+        loop = knee.loop_joint_index.values()
+        free = [i for i in movable if i not in loop]
+        self._drive_range = knee.drive_range_rad
+        self.drive = knee.pam_drive(
             self.joint,
-            self._knee,
-            self._drive_range,
-            split,
+            free,
             0.0,
             (s.bumper_engage_rad, s.bumper_stiffness_nm_rad, s.bumper_damping_nm_s),
             s.physics_dt_s,
@@ -366,12 +309,6 @@ class BipedSim:
         self._step_ns = int(round(s.physics_dt_s * 1e9))
         self.max_penetration_m = 0.0
 
-    def _in_com_frame(self, link: int, point) -> tuple:
-        p = self._p
-        info = p.getDynamicsInfo(self.body, link, physicsClientId=self._cid)
-        inv_pos, inv_orn = p.invertTransform(info[3], info[4])
-        return p.multiplyTransforms(inv_pos, inv_orn, point, (0.0, 0.0, 0.0, 1.0))[0]
-
     def _knee_inertia_lower_bound(self, movable, safety: float = 0.8) -> float:
         """Return a lower bound of the bionic knee's effective inertia ``1 / (M^{-1})_{kk}``.
 
@@ -414,28 +351,21 @@ class BipedSim:
         ParameterError
             If a value is not finite or the knee is outside the four-bar's range.
         """
-        p, cid, j, kp = self._p, self._cid, self.joint_index, self._knee
+        p, cid, j = self._p, self._cid, self.joint_index
         values = (pelvis_z_m, pelvis_x_m, *artificial, *bionic)
         if not all(math.isfinite(v) for v in values):
             raise ParameterError(f"initial pose ({values}) must be finite")
         hip, knee, ankle, hd, kd, ad = artificial
-        if not kp.knee_min_rad - 1e-9 <= knee <= kp.knee_max_rad + 1e-9:
-            raise ParameterError(
-                f"initial artificial knee ({rad_to_deg(knee):.3f} deg) must be in the four-bar's "
-                f"range [{rad_to_deg(kp.knee_min_rad):.3f}, {rad_to_deg(kp.knee_max_rad):.3f}] deg"
-            )
-        drive = float(fb.drive_angle(float(knee), kp))
-        sol = fb.solve(drive, kp)
-        ratio = fb.knee_angle_derivative(drive, kp)
-        drive_rate = kd / ratio
-        post_rate = fb.posterior_angle_derivative(drive, kp) * drive_rate
+        drive, posterior, shank = self.fourbar.loop_states(
+            knee, kd, "initial artificial knee", "the four-bar's range "
+        )
         joints = {
             "pelvis_x": (pelvis_x_m, self.belt_speed_m_s),
             "pelvis_z": (pelvis_z_m, 0.0),
             "artificial_hip": (hip, hd),
-            "artificial_fourbar_drive": (drive, drive_rate),
-            "artificial_fourbar_posterior": (float(sol.fourbar_posterior), post_rate),
-            "artificial_fourbar_shank": (float(sol.fourbar_shank), kd - drive_rate),
+            "artificial_fourbar_drive": drive,
+            "artificial_fourbar_posterior": posterior,
+            "artificial_fourbar_shank": shank,
             "artificial_ankle": (ankle, ad),
             "bionic_hip": (bionic[0], bionic[2]),
             "bionic_knee": (bionic[1], bionic[3]),
@@ -635,7 +565,7 @@ class BipedSim:
         )
         for k in (0, 1):
             fx, fz, m0 = (a / n_steps for a in acc[k])
-            o = _apply(links[k][4], links[k][5], self._sole_origin[k])
+            o = transform_point(links[k][4], links[k][5], self._sole_origin[k])
             g = self.state.grf[k]
             g[0], g[1] = fx, fz
             g[2] = m0 - (fz * o[0] - fx * o[2])  # about the sole origin: M_o = M_0 - o x F
@@ -715,7 +645,7 @@ class BipedSim:
     def point_world(self, link: str, local) -> tuple[float, float, float]:
         """Return the world position of a point given in a link's frame (m)."""
         pos, orn = self.link_pose(link)
-        return _apply(pos, orn, local)
+        return transform_point(pos, orn, local)
 
     def feet_points(self) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
         """Return each foot's heel and toe in world coordinates (m), artificial then bionic."""
@@ -725,8 +655,8 @@ class BipedSim:
         )
         return [
             (
-                _apply(links[k][4], links[k][5], self._heel_local[k]),
-                _apply(links[k][4], links[k][5], self._toe_local[k]),
+                transform_point(links[k][4], links[k][5], self._heel_local[k]),
+                transform_point(links[k][4], links[k][5], self._toe_local[k]),
             )
             for k in (0, 1)
         ]
@@ -764,14 +694,7 @@ class BipedSim:
 
     def closure_error_m(self) -> float:
         """Return the distance (m) between the four-bar cut joint's two points."""
-        p, cid = self._p, self._cid
-        a, b = p.getLinkStates(
-            self.body, (self._post_link, self._shank_link), computeForwardKinematics=1,
-            physicsClientId=cid,
-        )
-        pa = _apply(a[4], a[5], self._post_point)
-        pb = _apply(b[4], b[5], self._shank_point)
-        return math.dist(pa, pb)
+        return self.fourbar.closure_error_m()
 
     @property
     def client_id(self) -> int:

@@ -55,14 +55,24 @@ from ..errors import ParameterError
 from ..models import antagonistic
 from ..models import fourbar as fb
 from ..models.bumper import bumper_torque_nm
-from ..units import rad_to_deg
-from .fourbar_knee import PamKneeDrive, drive_split
+from .engine import (
+    BodyTables,
+    load_urdf,
+    release_motors,
+    reset_engine,
+    rotate,
+    urdf_file,
+    zero_damping,
+)
+from .fourbar_knee import CUT_LINKS, FourBarAssembly
 from .settings import SimSettings
 from .leg_geometry import LegGeometry, leg_geometry
 
 #: Revolute joints in the order of :attr:`LegState.joint_position_rad` (the URDF names).
 SIM_JOINTS = ("hip", "fourbar_drive", "fourbar_posterior", "fourbar_shank", "ankle")
 _HIP, _DRIVE, _POST, _SHANK, _ANKLE = range(5)
+#: The command that generates the leg's URDF (named in the errors).
+URDF_COMMAND = "brhl urdf"
 
 
 class LegState:
@@ -107,23 +117,6 @@ class LegState:
         self.closure_error_m = 0.0
 
 
-def _rotate(q: tuple, v: tuple) -> tuple[float, float, float]:
-    """Rotate the vector ``v`` by the unit quaternion ``q = (x, y, z, w)``.
-
-    The result is ``v + 2 w (u x v) + 2 u x (u x v)``.
-    """
-    x, y, z, w = q
-    vx, vy, vz = v
-    tx = 2.0 * (y * vz - z * vy)
-    ty = 2.0 * (z * vx - x * vz)
-    tz = 2.0 * (x * vy - y * vx)
-    return (
-        vx + w * tx + y * tz - z * ty,
-        vy + w * ty + z * tx - x * tz,
-        vz + w * tz + x * ty - y * tx,
-    )
-
-
 class LegSim:
     """One simulated leg with its own PyBullet client.
 
@@ -163,102 +156,35 @@ class LegSim:
         self.joint = antagonistic.DEFAULT_KNEE_JOINT if joint is None else joint
         self._joint_torque = antagonistic.joint_torque
         self._knee_params = g.knee
-        path = Path(urdf_path)
-        if not path.is_file():
-            raise ParameterError(
-                f"URDF file ({path}) does not exist (generate it with `brhl urdf --out {path}`)"
-            )
+        path = urdf_file(urdf_path, URDF_COMMAND)
         from .viewer import HANGING_VIEW, connect, frame
 
         self._cid = cid = connect(p, s.gui)
         try:
-            p.resetSimulation(physicsClientId=cid)
-            p.setGravity(0.0, 0.0, -s.gravity_m_s2, physicsClientId=cid)
-            p.setPhysicsEngineParameter(
-                fixedTimeStep=s.physics_dt_s,
-                numSolverIterations=s.solver_iterations,
-                numNonContactInnerIterations=s.inner_iterations,
-                numSubSteps=0,
-                erp=s.erp,
-                deterministicOverlappingPairs=1,
-                physicsClientId=cid,
+            reset_engine(p, cid, s)
+            self.body = body = load_urdf(
+                p,
+                cid,
+                path,
+                f"not a valid URDF; regenerate it with `{URDF_COMMAND} --out {path}`",
+                base_position_m=(0.0, 0.0, s.hip_height_m),
             )
-            try:
-                self.body = body = p.loadURDF(
-                    str(path),
-                    basePosition=(0.0, 0.0, s.hip_height_m),
-                    useFixedBase=True,
-                    flags=p.URDF_USE_INERTIA_FROM_FILE,
-                    physicsClientId=cid,
-                )
-            except p.error:
-                raise ParameterError(
-                    f"URDF {path} cannot be loaded (not a valid URDF; regenerate it with "
-                    f"`brhl urdf --out {path}`)"
-                ) from None
-            joints, links = {}, {}
-            for i in range(p.getNumJoints(body, physicsClientId=cid)):
-                info = p.getJointInfo(body, i, physicsClientId=cid)
-                joints[info[1].decode()] = i
-                links[info[12].decode()] = i
-            missing = [n for n in SIM_JOINTS if n not in joints] + [
-                n for n in ("posterior_bar", "shank") if n not in links
-            ]
-            if missing:
-                raise ParameterError(
-                    f"URDF {path} lacks {', '.join(missing)} (regenerate it with `brhl urdf`)"
-                )
+            tables = BodyTables.read(p, cid, body)
+            tables.require(path, URDF_COMMAND, SIM_JOINTS, CUT_LINKS)
+            joints = tables.joint_index
             self.joint_index = {n: joints[n] for n in SIM_JOINTS}
-            self.link_index = links
+            self.link_index = tables.link_index
             if s.gui:  # the leg framed from its side, the debug panels off
                 frame(p, cid, replace(HANGING_VIEW, target_m=(0.0, 0.0, s.hip_height_m - 0.45)))
             self._idx = [joints[n] for n in SIM_JOINTS]
-            for link in range(-1, p.getNumJoints(body, physicsClientId=cid)):
-                p.changeDynamics(
-                    body,
-                    link,
-                    linearDamping=0.0,
-                    angularDamping=0.0,
-                    jointDamping=0.0,
-                    physicsClientId=cid,
-                )
-            p.setJointMotorControlArray(
-                body,
-                self._idx,
-                p.VELOCITY_CONTROL,
-                forces=[0.0] * len(self._idx),
-                physicsClientId=cid,
+            zero_damping(p, cid, body)
+            release_motors(p, cid, body, self._idx)
+            #: the four-bar knee: the cut joint, its closure, the drive
+            self.fourbar = knee = FourBarAssembly(
+                p, cid, body, self.joint_index, self.link_index, g, s.constraint_max_force_n
             )
-            # Cut joint: constraint frames are relative to each link's centre-of-mass (inertial)
-            # frame.
-            self._post_link, self._shank_link = links["posterior_bar"], links["shank"]
-            self._post_point = g.closure_on_posterior_bar_m
-            self._shank_point = g.closure_on_shank_m
-            parent = self._in_com_frame(self._post_link, self._post_point)
-            child = self._in_com_frame(self._shank_link, self._shank_point)
-            self.constraint_id = p.createConstraint(
-                body,
-                self._post_link,
-                body,
-                self._shank_link,
-                p.JOINT_POINT2POINT,
-                (0.0, 0.0, 0.0),
-                parent,
-                child,
-                physicsClientId=cid,
-            )
-            p.changeConstraint(
-                self.constraint_id, maxForce=s.constraint_max_force_n, physicsClientId=cid
-            )
-            gap = (
-                self.closure_error_m()
-            )  # every joint at 0: the cut joint's two points must coincide
-            if gap > 1e-6:
-                raise ParameterError(
-                    f"URDF {path} does not match the four-bar model: the cut joint's points are "
-                    f"{gap * 1e3:.3f} mm "
-                    f"apart at full extension (regenerate it with `brhl urdf --out {path}`)"
-                )
+            self.constraint_id = knee.constraint_id
+            knee.check_closure(path, URDF_COMMAND)  # every joint at 0: the points must coincide
         except BaseException:
             p.disconnect(physicsClientId=cid)
             raise
@@ -271,35 +197,20 @@ class LegSim:
         self._p_extensor = 0.0
         self._drive_held = False
         self._ankle_target = (0.0, 0.0)
-        self._drive_range = g.limits_rad["fourbar_drive"]
+        self._drive_range = self.fourbar.drive_range_rad
         self._bumper = (s.bumper_engage_rad, s.bumper_stiffness_nm_rad, s.bumper_damping_nm_s)
-        split = None
+        free = None
         if s.split_drive_torque:
             # a servo-held ankle moves with the shank (its servo supplies its share)
             free = [self._idx[_HIP]] + ([self._idx[_ANKLE]] if s.ankle_mode == "torque" else [])
-            split = drive_split(
-                p, cid, body, self.joint_index, free, self._drive_range, self._knee_params
-            )
-        self.drive = PamKneeDrive(
-            self.joint,
-            self._knee_params,
-            self._drive_range,
-            split,
-            s.drive_damping_nm_s,
-            self._bumper,
-            s.physics_dt_s,
+        self.drive = self.fourbar.pam_drive(
+            self.joint, free, s.drive_damping_nm_s, self._bumper, s.physics_dt_s
         )
         self.state = LegState()
         self._configure_motors()
         self.reset()
 
     # ------------------------------------------------------------------ set-up helpers
-    def _in_com_frame(self, link: int, point: tuple) -> tuple:
-        p = self._p
-        info = p.getDynamicsInfo(self.body, link, physicsClientId=self._cid)
-        inv_pos, inv_orn = p.invertTransform(info[3], info[4])
-        return p.multiplyTransforms(inv_pos, inv_orn, point, (0.0, 0.0, 0.0, 1.0))[0]
-
     def _configure_motors(self) -> None:
         """Which joints take a torque each step, and the ankle's servo."""
         p, s = self._p, self.settings
@@ -353,7 +264,7 @@ class LegSim:
         ParameterError
             If the knee angle is outside the four-bar's range (the linkage cannot assemble).
         """
-        p, cid, kp = self._p, self._cid, self._knee_params
+        p, cid = self._p, self._cid
         for name, value in (
             ("hip_rad", hip_rad),
             ("knee_rad", knee_rad),
@@ -364,24 +275,11 @@ class LegSim:
         ):
             if not math.isfinite(value):
                 raise ParameterError(f"initial {name} ({value}) must be finite")
-        if not kp.knee_min_rad - 1e-9 <= knee_rad <= kp.knee_max_rad + 1e-9:
-            raise ParameterError(
-                f"initial knee angle ({rad_to_deg(knee_rad):.3f} deg) must be in "
-                f"[{rad_to_deg(kp.knee_min_rad):.3f}, {rad_to_deg(kp.knee_max_rad):.3f}] deg"
-            )
-        drive = float(fb.drive_angle(float(knee_rad), kp))
-        sol = fb.solve(drive, kp)
-        ratio = fb.knee_angle_derivative(drive, kp)
-        drive_rate = knee_rate_rad_s / ratio
-        post_rate = fb.posterior_angle_derivative(drive, kp) * drive_rate
-        values = (
-            (hip_rad, hip_rate_rad_s),
-            (drive, drive_rate),
-            (sol.fourbar_posterior, post_rate),
-            (sol.fourbar_shank, knee_rate_rad_s - drive_rate),
-            (ankle_rad, ankle_rate_rad_s),
+        drive, posterior, shank = self.fourbar.loop_states(
+            knee_rad, knee_rate_rad_s, "initial knee angle"
         )
-        for i, (q, qd) in zip(self._idx, values):
+        hip, ankle = (hip_rad, hip_rate_rad_s), (ankle_rad, ankle_rate_rad_s)
+        for i, (q, qd) in zip(self._idx, (hip, drive, posterior, shank, ankle)):
             p.resetJointState(self.body, i, q, qd, physicsClientId=cid)
         self.time_ns = int(time_ns)
         self.read()
@@ -512,18 +410,7 @@ class LegSim:
 
         They are the posterior bar's tip and the shank's pivot D.
         """
-        p, cid = self._p, self._cid
-        a, b = p.getLinkStates(
-            self.body,
-            (self._post_link, self._shank_link),
-            computeForwardKinematics=1,
-            physicsClientId=cid,
-        )
-        pa, pb = _rotate(a[5], self._post_point), _rotate(b[5], self._shank_point)
-        dx = a[4][0] + pa[0] - b[4][0] - pb[0]
-        dy = a[4][1] + pa[1] - b[4][1] - pb[1]
-        dz = a[4][2] + pa[2] - b[4][2] - pb[2]
-        return math.sqrt(dx * dx + dy * dy + dz * dz)
+        return self.fourbar.closure_error_m()
 
     def mechanical_energy_j(self) -> float:
         """Kinetic + gravitational energy (J) of the moving links, from the engine's link states.
@@ -543,7 +430,7 @@ class LegSim:
             )
             com, orn, v, w = ls[0], ls[1], ls[6], ls[7]
             # angular velocity in the principal frame: rotate by the inverse orientation
-            wl = _rotate((-orn[0], -orn[1], -orn[2], orn[3]), w)
+            wl = rotate((-orn[0], -orn[1], -orn[2], orn[3]), w)
             energy += 0.5 * mass * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2)
             energy += 0.5 * (
                 inertia[0] * wl[0] ** 2 + inertia[1] * wl[1] ** 2 + inertia[2] * wl[2] ** 2
