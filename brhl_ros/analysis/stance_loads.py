@@ -18,7 +18,10 @@ rate here are those of the bag's samples, not of the engine's steps:
   first peak (the largest vertical sample of its first half), the "average loading rate" of
   walking and running studies; Winter's normal gait gives 8.8 W/s (his stance, 0 to 62 % of the
   1.14 s cycle, in :func:`stance_loads`), and Keller et al. (Clin. Biomech. 11(5), 1996) report
-  about 8 W/s at 1.5 m/s. Also the steepest rise between two samples (the raw peak rate);
+  about 8 W/s at 1.5 m/s. The rise is read from the last sample before the heel strike (the foot
+  off the belt, below the detector's contact threshold), so a landing whose first sample in
+  contact is already past 20 % of the peak (the hardest ones) is measured, not dropped. Also the
+  steepest rise between two samples (the raw peak rate);
 - **braking and propulsive impulses** (W s): the integrals over the stance of the negative and the
   positive part of the fore-aft force (+ anterior, propulsive);
 - **mean fore-aft force** over the first and the second half of the stance (W): braking then
@@ -62,9 +65,13 @@ class StanceLoad:
     fore_aft_second_half_bw: float
 
 
-def _loading_rate(t: np.ndarray, fz: np.ndarray) -> float:
-    """Return the mean slope between 20 and 80 % of the first peak (NaN if it cannot be found)."""
-    half = t <= 0.5 * (t[0] + t[-1])
+def _loading_rate(t: np.ndarray, fz: np.ndarray, half_s: float) -> float:
+    """Return the mean slope between 20 and 80 % of the first peak (NaN if it cannot be found).
+
+    ``t``, ``fz``: the rise's samples (the stance's, after the last one before it); the first peak
+    is the largest sample up to ``half_s``, the middle of the stance.
+    """
+    half = t <= half_s
     if half.sum() < 3:
         return float("nan")
     i_peak = int(np.argmax(np.where(half, fz, -np.inf)))
@@ -115,6 +122,8 @@ def stance_loads(
         if inside.sum() < 3:
             continue
         ts, z, x = t[inside], fz[inside], fx[inside]
+        k0 = int(np.argmax(inside))  # the rise from the last sample off the belt, if any
+        rise = (ts, z) if k0 == 0 else (np.r_[t[k0 - 1], ts], np.r_[fz[k0 - 1], z])
         u = (ts - hs) / (to - hs)
         mid = (u >= LOSS_WINDOW[0]) & (u <= LOSS_WINDOW[1])
         lowest = float(z[mid].min()) if mid.any() else float("nan")
@@ -127,7 +136,7 @@ def stance_loads(
                 largest_bw=float(z.max()),
                 lowest_mid_bw=lowest,
                 lost_contact=bool(mid.any() and lowest < LOSS_BW),
-                loading_rate_bw_s=_loading_rate(ts, z),
+                loading_rate_bw_s=_loading_rate(*rise, 0.5 * (hs + to)),
                 peak_rate_bw_s=float(rates.max()) if len(rates) else float("nan"),
                 braking_impulse_bw_s=float(np.trapezoid(np.minimum(x, 0.0), ts)),
                 propulsive_impulse_bw_s=float(np.trapezoid(np.maximum(x, 0.0), ts)),
@@ -150,7 +159,9 @@ def loads_summary(stances: list[StanceLoad]) -> dict[str, Any]:
     """Return a leg's load figures over its stances (summary.json's ``grf.<leg>.loads``).
 
     ``largest_bw`` is the largest force of any one stance; the loading rate and impulses are means
-    over the stances (``loading_rate_max_bw_s`` the largest stance's); ``contact_losses`` counts
+    over the stances (``loading_rate_max_bw_s`` the largest stance's, ``loading_rate_stances``
+    how many stances gave one: a stance with no rise to read, at the record's start, gives none);
+    ``contact_losses`` counts
     the stances with a loss of contact and ``lost_contact_at_s`` their heel strikes,
     ``largest_at_s`` is the heel strike of the stance with the largest force, ``lowest_mid_bw`` the
     smallest force inside the loss window of any stance.
@@ -175,6 +186,7 @@ def loads_summary(stances: list[StanceLoad]) -> dict[str, Any]:
         "loading_rate_bw_s": mean("loading_rate_bw_s"),
         "loading_rate_max_bw_s": float(np.nanmax(rates)) if np.isfinite(rates).any()
         else float("nan"),
+        "loading_rate_stances": int(np.isfinite(rates).sum()),
         "peak_rate_bw_s": max(s.peak_rate_bw_s for s in stances),
         "braking_impulse_bw_s": mean("braking_impulse_bw_s"),
         "propulsive_impulse_bw_s": mean("propulsive_impulse_bw_s"),

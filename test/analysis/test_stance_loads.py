@@ -81,3 +81,19 @@ def test_a_weight_of_zero_is_refused_with_its_value():
     """body_weight_n 0 is a one-line ParameterError quoting it."""
     with pytest.raises(ParameterError, match=r"body_weight_n \(0.0\) must be > 0 N"):
         stance_loads([0.0, 1.0], [1.0, 1.0], [0.0, 0.0], ContactEvents((0.0,), (1.0,)), 0.0)
+
+
+def test_a_landing_past_20_percent_in_its_first_sample_is_measured_from_the_sample_before():
+    """A first sample in contact past 20 % of the peak: the rate from the sample off the belt.
+
+    Off the belt the force is 0; the first sample in contact is 0.5 W (above 20 % of the 1.0 W
+    peak), the next 1.0. The rise through 0.2 W lies between the last sample off the belt and the
+    first in contact (at 0.4 of that period), through 0.8 W at 0.6 of the next: 0.6 W over
+    1.2 periods, 100 W/s. Without the sample before, the stance gave no rate at all.
+    """
+    t = DT_S * np.arange(203)
+    fz = np.concatenate([[0.0, 0.0], [0.5, 1.0], np.ones(199)])
+    events = ContactEvents((float(t[2]),), (float(t[-1]),))
+    (s,) = stance_loads(t, fz * W_N, np.zeros_like(fz), events, W_N)
+    assert s.loading_rate_bw_s == pytest.approx(0.6 / (1.2 * DT_S), rel=1e-9)
+    assert loads_summary([s])["loading_rate_stances"] == 1
