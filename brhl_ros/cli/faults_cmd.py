@@ -56,9 +56,10 @@ def _run(job: tuple[dict, int, str]) -> dict[str, Any]:
 
 
 def _config(args: argparse.Namespace, specs: list[str]) -> dict:
+    from ..rigs import Rig
     from .run_config import RunOptions, build_config
 
-    options = RunOptions(config=args.config, cycles=args.cycles, rig="biped", ibl=args.ibl,
+    options = RunOptions(config=args.config, cycles=args.cycles, rig=Rig.BIPED.value, ibl=args.ibl,
                          faults=specs)
     config, _ = build_config(options)
     return config

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
 from ..errors import ConfigError
+from .space import HANGING_TARGET
 
 
 def _get(summary: Mapping[str, Any], *path: str) -> float | None:
@@ -130,7 +131,7 @@ HANGING_METRICS = {
 
 def metrics_of(target: str) -> dict[str, Metric]:
     """Return the metrics of a target's runs (the hanging rig's, or the walking rig's)."""
-    return HANGING_METRICS if target == "hanging" else WALKING_METRICS
+    return HANGING_METRICS if target == HANGING_TARGET else WALKING_METRICS
 
 
 @dataclass(frozen=True)
@@ -203,7 +204,7 @@ DEFAULT_OBJECTIVE = {
     "impedance": "follow_knee_rms_deg",
     "echo": "follow_knee_rms_deg",
     "damper": "follow_knee_rms_deg",
-    "hanging": "knee_rms_deg",
+    HANGING_TARGET: "knee_rms_deg",
 }
 
 _WALKING_LIMITS = ("collapsed<=0", "clamped_commands<=0", "knee_at_heel_strike_max_deg<=5")
@@ -218,7 +219,7 @@ DEFAULT_LIMITS = {
     "impedance": _WALKING_LIMITS + ("si_step_abs_percent<=20",),
     "echo": _WALKING_LIMITS + ("si_step_abs_percent<=20", "si_peak_knee_abs_percent<=5"),
     "damper": _WALKING_LIMITS + ("si_step_abs_percent<=20",),
-    "hanging": ("hip_rms_deg<=1", "hip_max_deg<=2"),
+    HANGING_TARGET: ("hip_rms_deg<=1", "hip_max_deg<=2"),
 }
 
 

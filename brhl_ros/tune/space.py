@@ -27,8 +27,10 @@ from ..errors import ConfigError
 from ..params.schema import ParamSpec
 from ..rigs import Rig
 
+#: The hanging rig's target (its PID gains and feedforward), named after the rig.
+HANGING_TARGET = Rig.HANGING.value
 #: The targets ``brhl tune`` has a default space for: the walking rig's schemes, the hanging rig.
-TARGETS = ("impedance", "echo", "damper", "hanging")
+TARGETS = ("impedance", "echo", "damper", HANGING_TARGET)
 
 #: Parameters ``brhl run`` sets itself from its options (a space may neither vary nor fix them).
 RUN_SET = {
@@ -120,7 +122,7 @@ class Space:
 def nodes_of(target: str) -> tuple[str, ...]:
     """Return the nodes whose parameters a target's run has (the walking schemes add the IBL)."""
     base = ("plant", "gait_reference", "pid_controller", "pam_driver")
-    return base if target == "hanging" else base + ("ibl_controller",)
+    return base if target == HANGING_TARGET else base + ("ibl_controller",)
 
 
 def _spec(key: str, target: str, source: str) -> tuple[str, ParamSpec]:
@@ -331,7 +333,7 @@ DEFAULT_SPACES: dict[str, dict[str, tuple[float | None, float | None, bool]]] = 
         f"{_IBL}.phase.heel_strike_load_fraction": (0.25, 0.8, False),
         f"{_IBL}.phase.swing_extension_knee_rad": (0.4, 1.1, False),
     },
-    "hanging": {
+    HANGING_TARGET: {
         "pid_controller.knee.kp": (100.0, 3000.0, True),
         "pid_controller.knee.ti_s": (0.1, 5.0, True),
         "pid_controller.knee.td_s": (0.005, 0.3, True),
@@ -377,8 +379,8 @@ def target_of(rig: Rig, scheme: str | None) -> str:
             raise ConfigError(
                 f"--ibl {scheme}: the hanging rig has no prosthesis (use --rig biped)"
             )
-        return "hanging"
-    walking = [t for t in TARGETS if t != "hanging"]
+        return HANGING_TARGET
+    walking = [t for t in TARGETS if t != HANGING_TARGET]
     if scheme not in walking:
         raise ConfigError(
             f"--ibl ({scheme!r}): brhl tune tunes one of {', '.join(walking)} on the walking rig"

@@ -23,7 +23,7 @@ from ..config import write_params_file
 from ..errors import BrhlError
 from ..rigs import Rig
 from .metrics import Limit, check_metric, limits_for, metrics_of, read_metrics
-from .space import Space, parse_space
+from .space import HANGING_TARGET, Space, parse_space
 
 #: ``report(stride, value, metrics)``: a trial's first objective and every metric over the
 #: strides so far (it may raise to stop the trial).
@@ -46,12 +46,12 @@ class TuneSetup:
     @property
     def rig(self) -> Rig:
         """Return the rig the target runs on."""
-        return Rig.HANGING if self.target == "hanging" else Rig.BIPED
+        return Rig.HANGING if self.target == HANGING_TARGET else Rig.BIPED
 
     @property
     def scheme(self) -> str | None:
         """Return the prosthesis scheme (None on the hanging rig)."""
-        return None if self.target == "hanging" else self.target
+        return None if self.target == HANGING_TARGET else self.target
 
     def to_json(self) -> str:
         """Return the setup as JSON (:meth:`from_json` reads it back)."""
@@ -158,7 +158,7 @@ def summary_of(target: str, trace: Any, config: Mapping[str, Any]) -> dict[str, 
     BrhlError
         If the run is too short for the analysis (no whole stride of the artificial foot).
     """
-    if target == "hanging":
+    if target == HANGING_TARGET:
         from ..analysis.hanging_summary import compute_hanging_summary
 
         return compute_hanging_summary(trace.run_data(), config)
@@ -177,7 +177,7 @@ def recorded_metrics(target: str, summary: Mapping[str, Any]) -> dict[str, float
     The run finished, so it did not collapse; its clamped commands are the summary's ``ibl``'s.
     """
     s = dict(summary)
-    if target != "hanging":
+    if target != HANGING_TARGET:
         s["collapsed"] = 0
         s["clamped_commands"] = (summary.get("ibl") or {}).get("clamped_commands")
     return read_metrics(target, s)
@@ -189,7 +189,7 @@ def trial_metrics(target: str, trace: Any, config: Mapping[str, Any]) -> dict[st
         summary = summary_of(target, trace, config)
     except BrhlError:
         summary = {}
-        if target != "hanging":
+        if target != HANGING_TARGET:
             summary["collapsed"] = 0 if trace.collapse is None else 1
             summary["clamped_commands"] = int(trace.clamped_commands)
     return read_metrics(target, summary)
@@ -229,7 +229,7 @@ def _run_trial(setup: TuneSetup, config: dict, report: Report | None) -> TrialRe
         if value is not None and math.isfinite(value):
             report(k, value, metrics)
 
-    if target == "hanging":
+    if target == HANGING_TARGET:
         from ..loop.replica import run_loop
 
         trace = run_loop(config, setup.cycles, on_stride)
