@@ -179,7 +179,8 @@ def write_personal(
     The URDF (``brhl_leg.urdf``, :func:`brhl_ros.sim.leg_geometry.subject_geometry`) when the
     subject is not the default, as ``plant.urdf_path``; the cycle (``gait_cycle.csv``,
     :func:`brhl_ros.gaitfile.cycle.write_cycle_table`) when a gait file was given, as the
-    plant's and the gait reference's ``gait_table_path``.
+    ``gait_table_path`` of the plant, the gait reference and the PID controller (the three build
+    the walking reference).
     """
     from ..models.subject import is_default_subject
 
@@ -204,8 +205,8 @@ def write_personal(
             f"({len(cycle.stride_s)} strides, events from {events}), "
             f"{cycle.cadence_steps_per_min:.3f} steps/min",
         )
-        for node in ("plant", "gait_reference"):
-            config[node]["gait_table_path"] = str(table.resolve())
+        for node in ("plant", "gait_reference", "pid_controller"):  # every node that builds
+            config[node]["gait_table_path"] = str(table.resolve())  # the walking reference
 
 
 def _note_incomplete_topics(summary: dict, config: dict) -> list[str]:

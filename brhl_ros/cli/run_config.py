@@ -160,8 +160,8 @@ def personalisation(options: RunOptions, layers: tuple[Path, ...], rig: Rig) -> 
     Raises
     ------
     ConfigError
-        A bad subject (one line naming the file and key), or either on the walking rig, which
-        takes neither yet (:data:`brhl_ros.params.subject.WALKING_RIG_NOT_YET`).
+        A bad subject (one line naming the file and key), or a subject on the walking rig, which
+        takes none yet (:data:`brhl_ros.params.subject.WALKING_RIG_NOT_YET`; it takes a gait).
     GaitFileError
         A bad gait file (one line naming the file and what is wrong).
     """
@@ -178,8 +178,6 @@ def personalisation(options: RunOptions, layers: tuple[Path, ...], rig: Rig) -> 
     if rig is Rig.BIPED:
         if not is_default_subject(subject):
             raise ConfigError(f"{where} (a subject other than the default) {WALKING_RIG_NOT_YET}")
-        if options.gait is not None:
-            raise ConfigError(f"--gait {options.gait} {WALKING_RIG_NOT_YET}")
     if options.gait is None:
         return Personal(subject)
     from ..gaitfile.load import GaitSource, load_cycle

@@ -9,6 +9,7 @@ from ..errors import ParameterError
 from ..models.pid import ANTIWINDUP_MODES, DERIVATIVE_MODES, PidGains
 from ..rigs import Rig
 from ..models.gait import CADENCE_MAX, CADENCE_MIN
+from .gait_reference import GAIT_TABLE_PARAM
 from .rig import BIONIC_KNEE_MODEL_PARAM, PLAN_PARAMS, RIG_PARAM
 from .schema import ParamSpec
 
@@ -125,6 +126,8 @@ PARAMS = (
     + _joint_specs("hip")
     + _joint_specs("knee")
     + _joint_specs("bionic_hip")
+    # the walking reference's healthy-side cycle (its planned stance feedforward is built on it)
+    + (GAIT_TABLE_PARAM,)
 )
 
 

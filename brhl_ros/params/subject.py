@@ -119,18 +119,18 @@ def validate_plant_params(values: Mapping[str, Any]) -> str | None:
     )
 
 
-#: Why the walking rig takes neither a subject nor a subject's gait yet (its walking reference
-#: and the bionic leg are the reference person's).
+#: Why the walking rig takes no subject yet (its legs, trunk and bionic leg are the reference
+#: person's; it takes a subject's gait, ``gait_table_path``).
 WALKING_RIG_NOT_YET = (
-    "is not supported on the walking rig yet (rig biped: its walking reference is the reference "
-    "person's); use the hanging rig"
+    "is not supported on the walking rig yet (rig biped: its legs, trunk and bionic leg are the "
+    "reference person's; a subject's gait, --gait, is); use the hanging rig"
 )
 
 
 def walking_rig_refusal(values: Mapping[str, Any], subject: S.Subject) -> str | None:
     """Return why a walking rig's values ask for what it cannot do yet, or None.
 
-    A subject other than the default, or a ``gait_table_path``, on ``rig`` biped.
+    A subject other than the default on ``rig`` biped.
     """
     if values.get("rig") != Rig.BIPED:
         return None
@@ -138,6 +138,4 @@ def walking_rig_refusal(values: Mapping[str, Any], subject: S.Subject) -> str | 
         return f"a subject other than the default (subject.height_m {subject.height_m}) " + (
             WALKING_RIG_NOT_YET
         )
-    if values.get("gait_table_path"):
-        return f"gait_table_path ({values['gait_table_path']!r}) {WALKING_RIG_NOT_YET}"
     return None

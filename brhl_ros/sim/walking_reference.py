@@ -347,6 +347,13 @@ class CarriedDesign:
         Fourier smoothing and the grid per cycle.
     output_ankle_margin_rad, output_ankle_clip_width_rad
         The output ankle's smooth saturation inside the ankle's range.
+    gait_table_path
+        The cycle of the healthy side's hip, knee and ankle the reference is built on: a
+        subject's (``brhl run --gait``, written as Winter's table's columns,
+        :func:`brhl_ros.gaitfile.cycle.write_cycle_table`); empty, Winter's. The artificial knee
+        plays its knee, the construction starts from its hip and ankle, and echo's bionic stance
+        knee is its knee half a cycle later; the loads are still planned on Winter's share
+        (a gait file's own forces are not used).
     """
 
     step_length_m: float = DESIGN_STEP_LENGTH_M
@@ -376,6 +383,7 @@ class CarriedDesign:
     samples: int = 600
     output_ankle_margin_rad: float = math.radians(1.0)
     output_ankle_clip_width_rad: float = math.radians(1.0)
+    gait_table_path: str = ""
 
     def __post_init__(self) -> None:
         """Refuse a design that cannot be built (ParameterError quoting the value)."""
@@ -1021,7 +1029,12 @@ class WalkingReference:
         start_phase: float = START_PHASE,
     ) -> None:
         self.design = d = CarriedDesign() if design is None else design
-        self.gait = GaitReference(cadence_steps_per_min)
+        table = None
+        if d.gait_table_path:
+            from ..tables import load_winter_table
+
+            table = load_winter_table(d.gait_table_path)
+        self.gait = GaitReference(cadence_steps_per_min, table=table)
         self.cycle_s = cycle = self.gait.cycle_s
         self.start_phase = start_phase
         self._offset_s = start_phase * cycle
@@ -1295,8 +1308,8 @@ def design_for(values) -> CarriedDesign:
     ``plan.bws_fraction`` the share the body-weight support takes off the feet,
     ``plan.heel_stiffness_n_m`` and ``plan.sole_stiffness_n_m`` the feet's compliance the sinks
     are planned for (:attr:`CarriedDesign.foot`); absent or 0, the default rig's
-    (:func:`default_rig_weight_n`, no support, :func:`rig_foot_compliance`); everything else the
-    default design's.
+    (:func:`default_rig_weight_n`, no support, :func:`rig_foot_compliance`); ``gait_table_path``
+    the healthy side's cycle (empty: Winter's); everything else the default design's.
     """
     def given(key: str) -> float | None:
         v = float(values.get(key, 0.0) or 0.0)
@@ -1314,6 +1327,7 @@ def design_for(values) -> CarriedDesign:
         planned_weight_n=given("plan.weight_n") or default_rig_weight_n(),
         planned_support_fraction=given("plan.bws_fraction") or 0.0,
         foot=foot,
+        gait_table_path=str(values.get("gait_table_path", "") or ""),
     )
 
 

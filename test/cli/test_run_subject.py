@@ -100,12 +100,16 @@ def test_a_bad_subject_is_one_line_before_anything_starts(keys, message, tmp_pat
     assert not (tmp_path / "out").exists()
 
 
-def test_the_walking_rig_refuses_a_subject_and_a_gait_file(tall, walk_100):
-    """--rig biped with another subject, or with --gait, is one line: not supported there yet."""
-    for options in (RunOptions(rig="biped", subject=tall), RunOptions(rig="biped", gait=walk_100)):
-        with pytest.raises(ConfigError, match="not supported on the walking rig yet") as exc:
-            build_run(options)
-        assert "\n" not in str(exc.value)
+def test_the_walking_rig_refuses_a_subject_and_takes_a_gait_file(tall, walk_100):
+    """--rig biped with another subject: one line, not there yet; with --gait: the gait's run."""
+    with pytest.raises(ConfigError, match="not supported on the walking rig yet") as exc:
+        build_run(RunOptions(rig="biped", subject=tall))
+    assert "\n" not in str(exc.value)
+    plan = build_run(RunOptions(rig="biped", gait=walk_100))
+    assert plan.personal.cycle is not None
+    cadence = round(plan.personal.cycle.cadence_steps_per_min, 6)
+    for node in ("plant", "gait_reference", "pid_controller"):
+        assert plan.config[node]["cadence_steps_per_min"] == cadence, node
 
 
 def test_a_subject_with_a_urdf_of_ones_own_is_refused(tall):
@@ -166,6 +170,25 @@ def test_a_gait_file_is_played_at_the_subjects_cadence(walk_100, tmp_path):
     want = np.array([expected.sample(x)[0] for x in t])
     np.testing.assert_allclose(trace.reference_position[::37], want, atol=1e-6)
     assert len(JOINTS) == want.shape[1]
+
+
+def test_the_walking_rig_walks_a_gait_file_as_its_healthy_side(walk_100, tmp_path):
+    """--rig biped --gait: the artificial knee's reference is the file's knee, and the rig walks."""
+    from brhl_ros.gaitfile.load import GaitSource, gait_reference_from_file
+    from brhl_ros.loop.biped_replica import run_biped_loop
+    from brhl_ros.sim.walking_reference import START_PHASE
+
+    plan = _planned(RunOptions(rig="biped", gait=walk_100), tmp_path / "s")
+    table = plan.config["plant"]["gait_table_path"]
+    assert table and all(plan.config[n]["gait_table_path"] == table
+                         for n in ("gait_reference", "pid_controller"))
+    trace = run_biped_loop(plan.config, 3, None)
+    assert trace.collapse is None
+    expected, _ = gait_reference_from_file(GaitSource(walk_100))
+    assert trace.cycle_s == pytest.approx(expected.cycle_s, rel=1e-6)
+    t = trace.stamp_ns[::29] / 1e9 + START_PHASE * trace.cycle_s  # the rig starts at that phase
+    want = np.array([expected.sample(x)[0][1] for x in t])
+    np.testing.assert_allclose(trace.reference[::29, 1], want, atol=1e-6)
 
 
 def test_a_bad_gait_file_is_one_line_before_anything_starts(tmp_path, capsys):

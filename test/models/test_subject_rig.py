@@ -122,7 +122,10 @@ def test_subject_parameters_round_trip(subject):
 
 
 def test_plant_defaults_are_the_default_subject_and_walking_refuses_another():
-    """No subject.* given: the default subject; a walking rig with another: the reason, once."""
+    """No subject.* given: the default subject; a walking rig with another: the reason, once.
+
+    The walking rig takes a subject's gait (``gait_table_path``), not yet a subject.
+    """
     from brhl_ros.config import node_specs
 
     specs, validate = node_specs("plant")
@@ -133,7 +136,7 @@ def test_plant_defaults_are_the_default_subject_and_walking_refuses_another():
     assert validate(small) is None
     reason = validate(dict(small, rig="biped"))
     assert "not supported on the walking rig yet" in reason and "\n" not in reason
-    assert "gait_table_path" in validate(dict(defaults, rig="biped", gait_table_path="c.csv"))
+    assert validate(dict(defaults, rig="biped", gait_table_path="c.csv")) is None  # a gait: taken
     assert "subject.height_m (2.3) must be in [1.4, 2.1] m" in validate(
         dict(defaults, **{"subject.height_m": 2.3})
     )
