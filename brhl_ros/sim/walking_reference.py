@@ -303,8 +303,12 @@ class CarriedDesign:
         knee, 8 cycles), with 0.60 1.55 BW, with 0.58 1.41 BW but the bionic first peak 1.81 BW.
     foot_flat, heel_rise
         Where the artificial foot comes flat after its heel rocker and where its heel rises
-        (fractions of its cycle). 0.18 (Winter's foot flat is at about 8 %): over 0.08 the pelvis
-        fell onto the flat foot (first peak 1.8 BW); 0.12 gave 1.83, 0.24 2.06.
+        (fractions of its cycle). 0.21 (Winter's foot flat is at about 8 %): over 0.08 the pelvis
+        fell onto the flat foot (first peak 1.8 BW); 0.12 gave 1.83, 0.24 2.06 (with the swing
+        of before the hip's smooth fade-out and lift, below, where 0.18 was best). Once the
+        artificial knee tracks its swing it lands later (heel strike at 99.1 % of the cycle, not
+        98.2 %); 0.21 then brings the artificial foot's largest stance back from 1.75 to 1.61 BW
+        (passive, 20 cycles) and leaves the knee 1.85 deg RMS.
     planned_weight_n, planned_carriage_mass_kg
         The weight the plan shares between the feet (Winter's share, :func:`winter_load_share`;
         by default the default rig's, :func:`default_rig_weight_n`; a run's is its rig's,
@@ -327,6 +331,21 @@ class CarriedDesign:
         with 4 deg 2.9 mm).
     swing_blend_fractions
         The swing's fade-out after toe-off and fade-in before heel strike (fractions of the cycle).
+        0.20 out: at toe-off the walking hip is 11.8 deg more flexed than Winter's, and a fade
+        over 0.12 asked for 89 rad/s^2 of hip acceleration in swing (Winter's hip 22), whose
+        reaction on the shank needed 37 N m RMS of knee torque against 20 on the hanging rig,
+        beyond what the muscles give in 11 % of the swing; the valves' lag then made the knee
+        oscillate 8 deg either side through the swing (knee 3.85 deg RMS, 6.0 in swing). With
+        0.20 and the smooth lift: 1.61 deg (2.06 in swing), hip 0.46 deg (passive, 10 cycles).
+    lift_smoothing, bionic_lift_smoothing
+        The clearance lift's half-width (fraction of the cycle) as a raised-cosine bump: the hip
+        flexion the clearance asks for at each grid step, spread over its neighbours as
+        ``max_j dh_j cos^2(pi (i - j) / 2 w)``, so never less than asked. Artificial 0.04: the
+        per-step lift (0) was a clip, 3.7 deg of hip within 0.02 of the cycle at 87 %, that the
+        Fourier series turned into -50 to -86 rad/s^2 and the PAM knee could not follow. Bionic
+        0 (the per-step lift): smoothed by 0.02 or 0.04, the damper's knee landed at 5.2-5.4 deg
+        (largest of 4 cycles; 3.9-4.2 with the per-step lift), past the 5 deg a prosthesis
+        should land within; the bionic hip's servo follows the clip.
     swing_dorsiflexion_rad, swing_window
         Extra artificial ankle dorsiflexion in swing and its window (start, end, ramp).
     clearance_m, bionic_clearance_m
@@ -360,7 +379,7 @@ class CarriedDesign:
     speed_modulation: float = 0.0
     pace: str = "winter"
     toe_off: float = 0.60
-    foot_flat: float = 0.18
+    foot_flat: float = 0.21
     heel_rise: float = 0.40
     planned_weight_n: float = field(default_factory=lambda: default_rig_weight_n())
     planned_support_fraction: float = 0.0
@@ -371,7 +390,9 @@ class CarriedDesign:
     bionic_preswing_window: tuple[float, float] = (0.30, 0.45)
     hip_margin_rad: float = math.radians(1.0)
     ankle_margin_rad: float = math.radians(1.0)
-    swing_blend_fractions: tuple[float, float] = (0.12, 0.08)
+    swing_blend_fractions: tuple[float, float] = (0.20, 0.08)
+    lift_smoothing: float = 0.04
+    bionic_lift_smoothing: float = 0.0
     swing_dorsiflexion_rad: float = math.radians(10.0)
     swing_window: tuple[float, float, float] = (0.66, 0.96, 0.08)
     clearance_m: float = 0.010
@@ -391,6 +412,7 @@ class CarriedDesign:
             "step_length_m", "speed_modulation", "toe_off", "planned_weight_n",
             "contact_tolerance_m",
             "hip_margin_rad", "ankle_margin_rad", "swing_dorsiflexion_rad", "clearance_m",
+            "lift_smoothing", "bionic_lift_smoothing",
             "bionic_clearance_m", "clearance_from", "clearance_ramp_start", "landing_speed_m_s",
             "output_ankle_margin_rad", "output_ankle_clip_width_rad",
         ]
@@ -417,6 +439,9 @@ class CarriedDesign:
                 f"heel_rise ({self.heel_rise}) must be in [foot_flat + 0.05 = "
                 f"{self.foot_flat + 0.05:.2f}, 0.47]"
             )
+        for name in ("lift_smoothing", "bionic_lift_smoothing"):
+            if not 0.0 <= getattr(self, name) <= 0.1:
+                raise ParameterError(f"{name} ({getattr(self, name)}) must be in [0, 0.1]")
         if not self.planned_weight_n > 0.0:
             raise ParameterError(f"planned_weight_n ({self.planned_weight_n}) must be > 0 N")
         if not 0.0 <= self.planned_support_fraction <= 0.9:
@@ -908,10 +933,11 @@ class _Construction:
         i_glide = int(round(d.clearance_ramp_start * n))
         self.notes["clearance_lifted"] = self._lift(
             ha, artificial_low, d.clearance_m, int(round(d.clearance_from * n)), i_glide, n,
+            d.lift_smoothing,
         )
         self.notes["bionic_clearance_lifted"] = self._lift(
             hb, bionic_low, d.bionic_clearance_m, int(round((d.clearance_from - 0.5) * n)),
-            i_glide - i_half, i_half,
+            i_glide - i_half, i_half, d.bionic_lift_smoothing,
         )
         self._glide(ha, artificial_low, i_glide, n)
         self._glide(hb, bionic_low, i_glide - i_half, i_half)
@@ -926,16 +952,40 @@ class _Construction:
         i_from: int,
         i_ramp: int,
         i_strike: int,
+        smoothing: float = 0.0,
     ) -> int:
-        """Flex the hip where the foot would pass closer than ``c(s)`` above the ground."""
+        """Flex the hip where the foot would pass closer than ``c(s)`` above the ground.
+
+        Each grid step's lift ``dh_i`` (the flexion that puts the foot at the clearance) is spread
+        as a raised-cosine bump of half-width ``w`` = ``smoothing`` of the cycle,
+        ``max_j dh_j cos^2(pi (i - j) / 2 w)``: never less than asked, and smooth
+        (:class:`CarriedDesign`'s ``lift_smoothing``); 0, the lift of each step alone.
+        """
         lifted = 0
         if clearance_m <= 0.0:
             return lifted
+        n = len(hips)
+        before = hips.copy()
         for i in range(i_from, i_ramp + 1):
             c = clearance_m
             if low(i, hips[i]) < c:
                 hips[i], _ = self.solve1(lambda x: low(i, x), hips[i], c, hips[i], self.hi_h)
                 lifted += 1
+        w = int(round(smoothing * n))
+        if w < 1 or not lifted:
+            return lifted
+        dh = np.zeros(n)
+        for i in range(i_from, i_ramp + 1):
+            dh[i % n] = hips[i % n] - before[i % n]
+        out = dh.copy()
+        for j in range(i_from, i_ramp + 1):
+            if dh[j % n] <= 0.0:
+                continue
+            for i in range(j - w + 1, j + w):
+                k = math.cos(0.5 * math.pi * (i - j) / w) ** 2
+                out[i % n] = max(out[i % n], dh[j % n] * k)
+        for i in range(i_from - w, i_ramp + w):
+            hips[i % n] = before[i % n] + out[i % n]
         return lifted
 
     def _glide(
