@@ -5,12 +5,14 @@ Both run ``brhl tune`` as a user does (studies in a temporary directory, no conf
 - ``workers``: the same study (target, trials, cycles, seed; no pruner, so that both do the same
   work) with ``--workers 1`` and ``--workers 2``; the ratio of the trial phases' wall times
   (``brhl tune`` prints it: from the first worker's start to the last one's end). Floor: >= 1.7.
-- ``pruning``: the same study with the median pruner and without, one worker each; the strides
+- ``pruning``: the same study with a pruner (``--pruner``, default median) and without, one
+  worker each; the strides
   simulated per trial (floor: at least 30 % fewer with pruning) and the best value each reached
   (floor: within 10 % of each other).
 
     .venv/bin/python bench/tune_scaling.py workers --ibl echo --trials 12 --cycles 10
     .venv/bin/python bench/tune_scaling.py pruning --rig hanging --trials 60 --prune-warmup 2
+    .venv/bin/python bench/tune_scaling.py pruning --rig hanging --trials 60 --pruner percentile
 """
 
 from __future__ import annotations
@@ -63,6 +65,8 @@ def main() -> int:
     parser.add_argument("--cycles", type=int)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--prune-warmup", type=int, help="brhl tune's --prune-warmup (strides)")
+    parser.add_argument("--pruner", default="median", choices=("median", "percentile"),
+                        help="the pruner compared with none (pruning)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="brhl-tune-bench-") as tmp:
         if args.what == "workers":
@@ -76,10 +80,10 @@ def main() -> int:
             print(f"speed-up: {one['wall_s'] / two['wall_s']:.2f} (floor 1.7)")
             return 0
         plain = study(args, Path(tmp) / "plain", "--workers", "1", "--pruner", "none")
-        pruned = study(args, Path(tmp) / "pruned", "--workers", "1", "--pruner", "median")
+        pruned = study(args, Path(tmp) / "pruned", "--workers", "1", "--pruner", args.pruner)
     print("| pruner | trials | pruned | strides | strides per trial | trial phase s | best |")
     print("|---|---|---|---|---|---|---|")
-    for name, r in (("none", plain), ("median", pruned)):
+    for name, r in (("none", plain), (args.pruner, pruned)):
         print(f"| {name} | {r['finished']} | {r['pruned']} | {r['strides']} | "
               f"{r['strides'] / r['finished']:.2f} | {r['wall_s']:.1f} | {r['best']} |")
     cut = 1.0 - pruned["strides"] / plain["strides"]

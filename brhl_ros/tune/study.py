@@ -61,7 +61,10 @@ WORKER_ATTR = "worker"
 _HEARTBEAT_ATTR = "brhl_heartbeat"
 #: The samplers ``--sampler`` takes (auto: TPE for one objective, NSGA-II for several).
 SAMPLERS = ("auto", "tpe", "cmaes", "gp", "nsga2", "random")
-PRUNERS = ("median", "none")
+PRUNERS = ("median", "percentile", "none")
+#: The percentile pruner's percentile: a trial goes on while its stride's objective is among the
+#: best quarter of the other trials' at that stride (the median rule keeps the best half).
+PRUNE_PERCENTILE = 25.0
 
 
 class FlockLock(BaseJournalFileLock):
@@ -270,9 +273,14 @@ def make_sampler(
 
 
 def make_pruner(name: str, setup: TuneSetup, warmup_strides: int) -> optuna.pruners.BasePruner:
-    """Return the pruner: the median rule past ``warmup_strides`` strides, or none.
+    """Return the pruner: the median or percentile rule past ``warmup_strides`` strides, or none.
 
-    Several objectives are never pruned (Optuna prunes on one reported value).
+    ``median`` stops a trial whose objective at a stride is worse than the median of the other
+    trials' at that stride (Optuna's :class:`~optuna.pruners.MedianPruner`); ``percentile`` worse
+    than their best quarter (:data:`PRUNE_PERCENTILE`, :class:`~optuna.pruners.PercentilePruner`):
+    it stops more once the sampler converges, when most new trials sit near the median. Both
+    wait for 4 finished trials. Several objectives are never pruned (Optuna prunes on one
+    reported value).
 
     Raises
     ------
@@ -285,6 +293,10 @@ def make_pruner(name: str, setup: TuneSetup, warmup_strides: int) -> optuna.prun
         raise ConfigError(f"--prune-warmup ({warmup_strides}) must be >= 2 strides")
     if name == "none" or len(setup.objectives) > 1:
         return optuna.pruners.NopPruner()
+    if name == "percentile":
+        return optuna.pruners.PercentilePruner(
+            PRUNE_PERCENTILE, n_startup_trials=4, n_warmup_steps=warmup_strides
+        )
     return optuna.pruners.MedianPruner(n_startup_trials=4, n_warmup_steps=warmup_strides)
 
 

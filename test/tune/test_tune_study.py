@@ -199,3 +199,23 @@ def test_the_population_is_the_studys_and_every_workers_sampler_takes_it(tmp_pat
     sampler = make_sampler(study.user_attrs[SAMPLER_ATTR], got, 0,
                            study.user_attrs[POPULATION_ATTR])
     assert study.user_attrs[POPULATION_ATTR] == 6 and sampler._population_size == 6
+
+
+def test_the_percentile_pruner_stops_what_the_median_one_lets_go_on():
+    """At a stride where four trials gave 1, 2, 3, 4: 2.5 goes on by the median, not the quarter.
+
+    The median of the four is 2.5, their 25th percentile 1.75 (numpy's linear rule): a trial at
+    2.4 beats the median and is kept by it, but is pruned by the percentile rule.
+    """
+    from brhl_ros.tune.study import make_pruner
+
+    setup = _hanging()
+    for name, pruned in (("median", False), ("percentile", True), ("none", False)):
+        study = optuna.create_study(pruner=make_pruner(name, setup, 2))
+        for v in (1.0, 2.0, 3.0, 4.0):
+            t = study.ask()
+            t.report(v, 2)
+            study.tell(t, v)
+        t = study.ask()
+        t.report(2.4, 2)
+        assert bool(t.should_prune()) is pruned, name
