@@ -337,8 +337,9 @@ def _faults(config, options: RunOptions, layers, graph: LoopGraph) -> None:
                               "lockstep the plant waits for a frozen node: command_delay is "
                               "its lockstep form)")
         if f.target not in graph.nodes:
+            nodes = ", ".join(n for n in graph.nodes if n != "recorder")
             raise ConfigError(f"fault {f.spec!r}: this run has no {f.target} node "
-                              f"(its nodes: {', '.join(n for n in graph.nodes if n != 'recorder')})")
+                              f"(its nodes: {nodes})")
     canonical = [f.canonical for f in faults]
     config["plant"]["faults"] = canonical
     config["pam_driver"]["faults"] = list(canonical)

@@ -1,10 +1,10 @@
 """A study's results in its directory: best.yaml, trials.csv, the plots, the printed comparison.
 
 ``best.yaml`` is a configuration layer (``brhl run --config best.yaml`` lays it over the
-defaults): the user's layer (with its ``subject:`` and ``faults:``), the space's fixed values and the best trial's parameters, headed by
-the command that runs it. ``trials.csv`` holds one row per trial: number, state, the objectives,
-whether it kept the limits and is on the (feasible) front, strides, wall time, worker, the
-parameters, every metric and every limit's value. The plots are Optuna's matplotlib ones.
+defaults): the user's layer (with its ``subject:`` and ``faults:``), the space's fixed values and
+the best trial's parameters, headed by the command that runs it. ``trials.csv`` holds one row
+per trial: number, state, the objectives, whether it kept the limits and is on the (feasible)
+front, strides, wall time, worker, the parameters, every metric and every limit's value. The plots are Optuna's matplotlib ones.
 """
 
 from __future__ import annotations

@@ -2,9 +2,10 @@
 
 :class:`TuneSetup` is everything a study's workers share (stored with the study, so a worker on
 another machine needs only the storage and the study's name): the target, the gait cycles per
-trial, the space, the objectives, the limits and the user's configuration layer (with its file's ``subject:`` and ``faults:``). A trial's
-configuration is the one ``brhl run --config LAYER`` would run (:func:`trial_config`, through
-``brhl run``'s own :func:`~brhl_ros.cli.run_config.build_config`); :func:`run_trial` runs it in
+trial, the space, the objectives, the limits and the user's configuration layer (with its file's
+``subject:`` and ``faults:``). A trial's configuration is the one ``brhl run --config LAYER``
+would run (:func:`trial_config`, through ``brhl run``'s own
+:func:`~brhl_ros.cli.run_config.build_run`); :func:`run_trial` runs it in
 :func:`~brhl_ros.loop.biped_replica.run_biped_loop` or :func:`~brhl_ros.loop.replica.run_loop`
 (bit-identical to the node graph) and reads the metrics from the analysis ``brhl report`` runs,
 after every stride for the pruner and at the end.
@@ -210,7 +211,8 @@ def run_trial(
         If the trial's configuration is refused (naming the parameter and the rule).
     """
     with tempfile.TemporaryDirectory(prefix="brhl-trial-") as tmp:
-        return _run_trial(setup, trial_config(setup, trial_layer(setup, values), Path(tmp)), report)
+        config = trial_config(setup, trial_layer(setup, values), Path(tmp))
+        return _run_trial(setup, config, report)
 
 
 def _run_trial(setup: TuneSetup, config: dict, report: Report | None) -> TrialResult:

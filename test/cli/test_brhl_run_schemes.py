@@ -49,30 +49,45 @@ def test_the_controller_answers_every_cycle_in_range(walked):
     assert s["ibl"]["clamped_cycles_percent"] <= 10.0
 
 
-def test_each_scheme_meets_the_floors_a_short_run_can_show(walked):
-    """Echo follows; damper: power <= 0, knee <= 5 deg at landing; steps as a prosthesis user's.
+@pytest.mark.parametrize("walked", ["echo"], indirect=True)
+def test_echo_follows_the_healthy_knee_with_a_prosthesis_users_steps(walked):
+    """Echo follows at least twice as closely as the mechanical knee; its peak knee within 5 %.
 
-    Echo follows the healthy knee at least twice as closely as a knee that does not try to (the
-    mechanical knee: 17.2 deg RMS, docs/walking_rig.md), its peak swing knee within 5 % of the
-    healthy one's. Step-time |SI| <= 20 %: the 10-20 % stance-time asymmetry of transfemoral
-    prosthesis users (walking_testbed.md §3), which a rig carrying a person's weight on a
-    prosthesis shows too (docs/walking_rig.md, loads).
+    The mechanical knee, which does not try to follow, is 17.2 deg RMS (docs/walking_rig.md).
+    Step-time |SI| <= 20 %: the 10-20 % stance-time asymmetry of transfemoral prosthesis users
+    (walking_testbed.md §3), which a rig carrying a person's weight on a prosthesis shows too.
     """
-    scheme, _, s = walked
-    sym = s["symmetry"]
-    if scheme == "echo":
-        assert s["follow"]["knee"]["rms_deg"] <= 0.5 * 17.2
-        assert abs(sym["step_s"]["si_percent"]) <= 20.0
-        assert abs(sym["peak_swing_knee"]["si_percent"]) <= 5.0
-    elif scheme == "damper":
-        assert s["physics"]["knee_power"]["max_w"] <= 0.0
-        assert s["gait"]["bionic"]["knee_at_heel_strike_deg"]["max"] <= 5.0
-        assert s["gait"]["bionic"]["peak_swing_knee_deg"]["mean"] <= 75.0
-        assert abs(sym["step_s"]["si_percent"]) <= 20.0
-    else:  # impedance: walks without a collapse (the run exited 0), its swing peak in the band;
-        # its step-time SI (-24 %) is left to its tuning (docs/walking_rig.md, loads)
-        assert s["gait"]["bionic"]["cycles_evaluated"] >= CYCLES - 2  # it starts half a cycle late
-        assert 50.0 <= s["gait"]["bionic"]["peak_swing_knee_deg"]["mean"] <= 70.0
+    _, _, s = walked
+    assert s["follow"]["knee"]["rms_deg"] <= 0.5 * 17.2
+    assert abs(s["symmetry"]["step_s"]["si_percent"]) <= 20.0
+    assert abs(s["symmetry"]["peak_swing_knee"]["si_percent"]) <= 5.0
+
+
+@pytest.mark.parametrize("walked", ["damper"], indirect=True)
+def test_the_damper_never_drives_the_knee_and_lands_it_straight(walked):
+    """The damper: knee power <= 0, knee <= 5 deg at every landing, swing <= 75 deg, |SI| <= 20 %.
+
+    A brake can only take energy; a prosthesis lands extended (5 deg, brhl tune's default
+    constraint); 75 deg is past a person's swing peak (Winter's 60-65); the step-time bound as
+    echo's.
+    """
+    _, _, s = walked
+    assert s["physics"]["knee_power"]["max_w"] <= 0.0
+    assert s["gait"]["bionic"]["knee_at_heel_strike_deg"]["max"] <= 5.0
+    assert s["gait"]["bionic"]["peak_swing_knee_deg"]["mean"] <= 75.0
+    assert abs(s["symmetry"]["step_s"]["si_percent"]) <= 20.0
+
+
+@pytest.mark.parametrize("walked", ["impedance"], indirect=True)
+def test_impedance_walks_with_its_swing_peak_in_a_persons_band(walked):
+    """Impedance walks every cycle after its late start, its swing peak 50-70 deg.
+
+    It starts half a cycle late, so CYCLES - 2 whole bionic cycles; Winter's swing peak is about
+    60-65 deg. Its step-time SI (-24 %) is left to its tuning (docs/walking_rig.md, loads).
+    """
+    _, _, s = walked
+    assert s["gait"]["bionic"]["cycles_evaluated"] >= CYCLES - 2
+    assert 50.0 <= s["gait"]["bionic"]["peak_swing_knee_deg"]["mean"] <= 70.0
 
 
 def test_the_one_process_loop_reproduces_each_schemes_run(walked):

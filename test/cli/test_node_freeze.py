@@ -42,7 +42,8 @@ def test_a_second_freeze_of_a_frozen_node_waits_for_the_first_to_end():
                                                                  0.1)])
     assert s.actions(1_000_000_000, 1.0) == [("stop", "pid_controller")]
     assert s.actions(1_200_000_000, 1.2) == []
-    assert s.actions(1_300_000_000, 1.3) == [("cont", "pid_controller"), ("stop", "pid_controller")]
+    assert s.actions(1_300_000_000, 1.3) == [("cont", "pid_controller"),
+                                             ("stop", "pid_controller")]
     assert s.actions(1_400_000_000, 1.41) == [("cont", "pid_controller")]
 
 

@@ -64,7 +64,7 @@ def test_malformed_set_items_are_refused(item, word):
 
 def test_a_set_value_that_is_not_yaml_is_refused():
     """A --set value YAML cannot read is one ConfigError quoting the item."""
-    with pytest.raises(ConfigError, match=r"--set 'pid_controller.knee.kp:=\[1,': the value is not"):
+    with pytest.raises(ConfigError, match=r"'pid_controller.knee.kp:=\[1,': the value is not"):
         parse_set(["pid_controller.knee.kp:=[1,"])
 
 
@@ -76,7 +76,7 @@ def test_a_set_value_that_is_not_yaml_is_refused():
     ("passive", None, "sensor_bias:knee_angle@1+0.1", "sensor faults act on what the package's"),
 ])
 def test_a_fault_the_run_cannot_apply_is_refused_before_it_starts(ibl, mode, fault, words):
-    """A freeze in lockstep or of a node not started, a command or sensor fault with no controller."""
+    """A freeze in lockstep or of a node not started; a command or sensor fault, no controller."""
     options = RunOptions(rig="biped", ibl=ibl, mode=mode, cycles=4, faults=[fault])
     with pytest.raises(ConfigError, match=words) as exc:
         build_config(options)

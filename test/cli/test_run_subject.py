@@ -173,7 +173,7 @@ def test_a_gait_file_is_played_at_the_subjects_cadence(walk_100, tmp_path):
 
 
 def test_the_walking_rig_walks_a_gait_file_as_its_healthy_side(walk_100, tmp_path):
-    """--rig biped --gait: the artificial knee's reference is the file's knee, and the rig walks."""
+    """--rig biped --gait: the artificial knee's reference is the file's knee; the rig walks."""
     from brhl_ros.gaitfile.load import GaitSource, gait_reference_from_file
     from brhl_ros.loop.biped_replica import run_biped_loop
     from brhl_ros.sim.walking_reference import START_PHASE

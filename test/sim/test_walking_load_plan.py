@@ -62,7 +62,9 @@ def test_the_planned_forces_carry_the_weight_and_balance_fore_aft_over_a_cycle()
 
 def test_the_plan_parameters_set_the_weight_support_and_feet_planned_for():
     """plan.* set the design's weight, support share and feet; 0 or absent, the default rig's."""
-    from brhl_ros.sim.walking_reference import design_for, default_rig_weight_n, rig_foot_compliance
+    from brhl_ros.sim.walking_reference import (
+        default_rig_weight_n, design_for, rig_foot_compliance,
+    )
 
     default = design_for({})
     assert default.planned_weight_n == default_rig_weight_n() == pytest.approx(75.0014 * 9.81,

@@ -61,7 +61,7 @@ def test_best_yaml_is_a_configuration_file_naming_its_trial_and_command(tmp_path
 
 
 def test_a_files_faults_and_subject_reach_every_trial_and_best_yaml(tmp_path):
-    """--config's faults: and subject: are in the setup (JSON round trip), each trial and best.yaml."""
+    """A file's faults: and subject: are in the setup (JSON round trip), each trial, best.yaml."""
     fault = "command_loss:knee@2+0.1"  # the canonical spec, as brhl run gives it the plant
     setup = TuneSetup(
         "damper", 20, default_space("damper"), ("follow_knee_rms_deg",),
