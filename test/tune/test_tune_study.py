@@ -202,7 +202,7 @@ def test_the_population_is_the_studys_and_every_workers_sampler_takes_it(tmp_pat
 
 
 def test_the_percentile_pruner_stops_what_the_median_one_lets_go_on():
-    """At a stride where four trials gave 1, 2, 3, 4: 2.5 goes on by the median, not the quarter.
+    """At a stride where four trials gave 1, 2, 3, 4: 2.4 goes on by the median, not the quarter.
 
     The median of the four is 2.5, their 25th percentile 1.75 (numpy's linear rule): a trial at
     2.4 beats the median and is kept by it, but is pruned by the percentile rule.
