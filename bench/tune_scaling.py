@@ -5,7 +5,7 @@ Both run ``brhl tune`` as a user does (studies in a temporary directory, no conf
 - ``workers``: the same study (target, trials, cycles, seed; no pruner, so that both do the same
   work) with ``--workers 1`` and ``--workers 2``; the ratio of the trial phases' wall times
   (``brhl tune`` prints it: from the first worker's start to the last one's end). Floor: >= 1.7.
-- ``pruning``: the same study with a pruner (``--pruner``, default percentile) and without, one
+- ``pruning``: the same study with a pruner (``--pruner``, default median) and without, one
   worker each; the strides
   simulated per trial (floor: at least 30 % fewer with pruning) and the best value each reached
   (floor: within 10 % of each other).
@@ -65,7 +65,7 @@ def main() -> int:
     parser.add_argument("--cycles", type=int)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--prune-warmup", type=int, help="brhl tune's --prune-warmup (strides)")
-    parser.add_argument("--pruner", default="percentile", choices=("median", "percentile"),
+    parser.add_argument("--pruner", default="median", choices=("median", "percentile"),
                         help="the pruner compared with none (pruning)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="brhl-tune-bench-") as tmp:

@@ -482,9 +482,9 @@ def register(sub) -> None:
                    help="auto (TPE; NSGA-II for several objectives), tpe, cmaes, gp, nsga2, "
                    "random")
     p.add_argument("--population", type=int, help="CMA-ES or NSGA-II population")
-    p.add_argument("--pruner", choices=PRUNERS, default="percentile",
-                   help="percentile (default): stop a trial worse than the best quarter at the "
-                   "same stride; median: worse than the median")
+    p.add_argument("--pruner", choices=PRUNERS, default="median",
+                   help="median (default): stop a trial worse than the median at the same "
+                   "stride; percentile: worse than the best quarter")
     p.add_argument("--prune-warmup", type=int, default=4, metavar="STRIDES",
                    help="strides before a trial may be pruned (default 4)")
     p.add_argument("--seed", type=int, default=0, help="the samplers' seed (default 0)")

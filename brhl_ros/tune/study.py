@@ -306,7 +306,7 @@ def create_study(
     setup: TuneSetup,
     trials: int,
     sampler: str,
-    pruner: str = "percentile",
+    pruner: str = "median",
     prune_warmup: int = 4,
     population: int | None = None,
 ) -> optuna.Study:
