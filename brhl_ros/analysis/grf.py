@@ -25,13 +25,14 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..models.contact import ContactParams
+from ..units import G0_M_S2
 from .gait_events import ContactEvents, detect_contacts
 from .winter_reference import WinterReference, load_winter_reference
 
 #: Percent-of-stance grid.
 STANCE_PCT = np.linspace(0.0, 100.0, 51)
-#: Gravity used to turn Winter's N/kg into body weights.
-G_M_S2 = 9.81
+#: Gravity used to turn Winter's N/kg into body weights (the package's one g).
+G_M_S2 = G0_M_S2
 
 
 @dataclass(frozen=True, eq=False)

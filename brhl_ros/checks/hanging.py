@@ -27,7 +27,7 @@ from pathlib import Path
 
 from ..errors import ParameterError, UrdfError
 from ..models import antagonistic, fourbar
-from ..units import rad_to_deg
+from ..units import G0_M_S2, rad_to_deg
 from ..sim.leg_sim import LegSim
 from ..sim.settings import SimSettings
 from ..sim.urdf_read import read_urdf
@@ -43,7 +43,7 @@ class HipPendulum:
     com_angle_rad: (
         float  #: forward tilt of the hip-COM line from the vertical at zero joint angles
     )
-    gravity_m_s2: float = 9.81
+    gravity_m_s2: float = G0_M_S2
 
     @property
     def period_s(self) -> float:
@@ -57,7 +57,7 @@ class HipPendulum:
         )
 
 
-def urdf_hip_pendulum(path: str | Path, gravity_m_s2: float = 9.81) -> HipPendulum:
+def urdf_hip_pendulum(path: str | Path, gravity_m_s2: float = G0_M_S2) -> HipPendulum:
     """Inertia about the hip, mass and COM of every link below the base, at zero joint angles.
 
     Reads only the URDF text: link frames are the sums of the joint origins (all with rpy 0); the

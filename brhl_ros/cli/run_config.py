@@ -367,6 +367,7 @@ def _walking(config: dict[str, dict[str, Any]], options: RunOptions, graph: Loop
     from .. import topics as T
     from ..params.ibl_controller import REFERENCE_NODES, SCHEME_ACTUATOR, scheme_knee_model
     from ..sim.biped_geometry import slider_mass_kg
+    from ..units import G0_M_S2
 
     for node in ("plant", "gait_reference", "pid_controller", "pam_driver"):
         config[node]["rig"] = Rig.BIPED.value
@@ -389,7 +390,7 @@ def _walking(config: dict[str, dict[str, Any]], options: RunOptions, graph: Loop
         ibl["scheme"] = scheme
         # the load thresholds' unit: the weight the legs carry (a prosthesis is set up for its
         # user's weight); from the rig's URDF, as the plant's own weight is
-        ibl.setdefault("body_weight_n", round(slider_mass_kg(urdf) * 9.81 * (1.0 - bws), 6))
+        ibl.setdefault("body_weight_n", round(slider_mass_kg(urdf) * G0_M_S2 * (1.0 - bws), 6))
     config["recorder"]["topics"] = sorted(
         set(graph.recorded_topics()) | {T.START, T.PLANT_STATUS, T.CLOCK}
     )

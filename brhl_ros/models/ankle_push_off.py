@@ -31,9 +31,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
-
-#: Gravity for the gate's weight (m/s^2).
-G0_M_S2 = 9.81
+from ..units import G0_M_S2  # the gate's weight
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,11 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
+from ..units import G0_M_S2
 from . import law_checks as chk
 
 #: The reference person's weight (models/leg.py: 75 kg) at 9.81 m/s^2, the default ``W``.
-REFERENCE_WEIGHT_N = 75.0 * 9.81
+REFERENCE_WEIGHT_N = 75.0 * G0_M_S2
 
 NO_EVENT = 0
 HEEL_STRIKE = 1

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-GRAVITY_MPS2 = 9.81
+from ..units import G0_M_S2 as GRAVITY_MPS2  # the law's default g
 
 
 @dataclass(frozen=True)

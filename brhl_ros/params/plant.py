@@ -404,7 +404,7 @@ def reference_plan(values: Mapping[str, Any]) -> dict[str, float]:
     """
     from ..resources import share_file
     from ..sim.biped_geometry import slider_mass_kg
-    from ..sim.walking_reference import G0_M_S2
+    from ..units import G0_M_S2
 
     urdf = values["biped.urdf_path"] or str(share_file("urdf", "brhl_biped.urdf"))
     return {

@@ -64,6 +64,7 @@ from ..models.knee_actuators import (
     MrDamperParams,
     PassiveKneeParams,
 )
+from ..units import G0_M_S2
 
 
 @dataclass(frozen=True)
@@ -153,7 +154,7 @@ class BipedSettings:
     knee: ProstheticKneeSettings = field(default_factory=ProstheticKneeSettings)
     pelvis_min_height_m: float = 0.70
     artificial_knee_max_rad: float = math.radians(80.0)
-    gravity_m_s2: float = 9.81
+    gravity_m_s2: float = G0_M_S2
 
     def __post_init__(self) -> None:
         """Refuse settings that cannot run (ParameterError quoting the value)."""

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError
+from ..units import G0_M_S2
 
 ANKLE_MODES = ("locked", "gait", "torque")
 #: Largest allowed engagement angle of the extension bumper.
@@ -70,7 +71,7 @@ class SimSettings:
     bumper_stiffness_nm_rad: float = 5.0e4
     bumper_damping_nm_s: float = 100.0
     split_drive_torque: bool = True
-    gravity_m_s2: float = 9.81
+    gravity_m_s2: float = G0_M_S2
     hip_height_m: float = 1.0
     gui: bool = False
 

@@ -94,6 +94,7 @@ from ..errors import ParameterError
 from ..models.gait import GaitReference, fit_fourier
 from ..models.foot_compliance import FootCompliance
 from ..models.leg import REFERENCE_LEG
+from ..units import G0_M_S2
 from ..tables import read_winter_table
 from .walking_kinematics import PlanarLegs, lowest_point
 
@@ -116,8 +117,6 @@ DESIGN_STEP_LENGTH_M = 0.85 * 60.0 / 105.0
 #: mass accelerates as the fore-aft ground forces of Winter's gait ask; ``cosine`` = ``v_0 (1 + m
 #: cos 4 pi s)`` (``speed_modulation`` m).
 PACES = ("winter", "cosine")
-#: Standard gravity (m/s^2): the planned weight is the rig's mass on its feet times it.
-G0_M_S2 = 9.81
 
 
 def rig_foot_compliance() -> FootCompliance:
