@@ -44,6 +44,19 @@ class ContactEvents:
     heel_strikes_s: tuple[float, ...]
     toe_offs_s: tuple[float, ...]
 
+    def stances_within(self, start_s: float, end_s: float) -> list[tuple[float, float]]:
+        """Return each complete stance ``(heel strike, the next toe-off)`` inside the record.
+
+        A heel strike before ``start_s``, or whose next toe-off comes after ``end_s`` (or never),
+        gives none: the record holds only part of that stance.
+        """
+        out = []
+        for hs in self.heel_strikes_s:
+            offs = [s for s in self.toe_offs_s if s > hs]
+            if offs and offs[0] <= end_s and hs >= start_s:
+                out.append((hs, offs[0]))
+        return out
+
 
 def detect_contacts(
     t_s: ArrayLike, force_n: ArrayLike, params: ContactParams | None = None

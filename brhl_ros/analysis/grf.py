@@ -55,6 +55,39 @@ class StanceCurves:
         return self.fore_aft_bw.mean(axis=0)
 
 
+def in_body_weights(
+    t_s, vertical_n, fore_aft_n, body_weight_n: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return ``(t, Fz / W, Fx / W)`` as arrays, the record checked.
+
+    Raises
+    ------
+    ParameterError
+        If ``body_weight_n`` is not > 0 or the arrays differ in length.
+    """
+    if not body_weight_n > 0.0:
+        raise ParameterError(f"body_weight_n ({body_weight_n}) must be > 0 N")
+    t = np.asarray(t_s, float)
+    fz = np.asarray(vertical_n, float) / body_weight_n
+    fx = np.asarray(fore_aft_n, float) / body_weight_n
+    if not len(t) == len(fz) == len(fx):
+        raise ParameterError(
+            f"ground forces: {len(t)} stamps, {len(fz)} vertical and {len(fx)} fore-aft samples"
+        )
+    return t, fz, fx
+
+
+def impulses_bw_s(t_s, fore_aft_bw) -> tuple[float, float]:
+    """Return the braking and propulsive impulses (BW s) of a fore-aft force over ``t_s``.
+
+    The trapezoidal integrals of its negative and its positive part: ``int min(Fx, 0) dt`` and
+    ``int max(Fx, 0) dt``.
+    """
+    x = np.asarray(fore_aft_bw, float)
+    return (float(np.trapezoid(np.minimum(x, 0.0), t_s)),
+            float(np.trapezoid(np.maximum(x, 0.0), t_s)))
+
+
 def stance_curves(
     t_s, vertical_n, fore_aft_n, events: ContactEvents, body_weight_n: float
 ) -> StanceCurves:
@@ -63,19 +96,12 @@ def stance_curves(
     Raises
     ------
     ParameterError
-        If ``body_weight_n`` is not > 0 or no complete stance lies in the record.
+        If ``body_weight_n`` is not > 0, the arrays differ in length or no complete stance lies
+        in the record.
     """
-    if not body_weight_n > 0.0:
-        raise ParameterError(f"body_weight_n ({body_weight_n}) must be > 0 N")
-    t = np.asarray(t_s, float)
-    fz = np.asarray(vertical_n, float) / body_weight_n
-    fx = np.asarray(fore_aft_n, float) / body_weight_n
+    t, fz, fx = in_body_weights(t_s, vertical_n, fore_aft_n, body_weight_n)
     rows_z, rows_x, durations = [], [], []
-    for hs in events.heel_strikes_s:
-        offs = [s for s in events.toe_offs_s if s > hs]
-        if not offs or offs[0] > t[-1] or hs < t[0]:
-            continue
-        to = offs[0]
+    for hs, to in events.stances_within(t[0], t[-1]):
         at = hs + STANCE_PCT / 100.0 * (to - hs)
         rows_z.append(np.interp(at, t, fz))
         rows_x.append(np.interp(at, t, fx))
@@ -135,8 +161,7 @@ def grf_landmarks(pct, vertical_bw, fore_aft_bw, stance_s: float) -> GrfLandmark
         float(z[i1]), float(p[i1]), float(z[iv]), float(p[iv]), float(z[i2]), float(p[i2]),
         float(x[ib]), float(p[ib]), float(x[ip]), float(p[ip]),
         float(np.trapezoid(z, time)),
-        float(np.trapezoid(np.minimum(x, 0.0), time)),
-        float(np.trapezoid(np.maximum(x, 0.0), time)),
+        *impulses_bw_s(time, x),
     )
 
 

@@ -36,9 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
 from .gait_events import ContactEvents
-from .grf import StanceCurves
+from .grf import StanceCurves, impulses_bw_s, in_body_weights
 
 #: A vertical force below this (in W) between 5 and 90 % of a stance is a loss of contact.
 LOSS_BW = 0.02
@@ -103,21 +102,9 @@ def stance_loads(
     ParameterError
         If ``body_weight_n`` is not > 0 or the arrays differ in length.
     """
-    if not body_weight_n > 0.0:
-        raise ParameterError(f"body_weight_n ({body_weight_n}) must be > 0 N")
-    t = np.asarray(t_s, float)
-    fz = np.asarray(vertical_n, float) / body_weight_n
-    fx = np.asarray(fore_aft_n, float) / body_weight_n
-    if not len(t) == len(fz) == len(fx):
-        raise ParameterError(
-            f"stance loads: {len(t)} stamps, {len(fz)} vertical and {len(fx)} fore-aft samples"
-        )
+    t, fz, fx = in_body_weights(t_s, vertical_n, fore_aft_n, body_weight_n)
     out = []
-    for hs in events.heel_strikes_s:
-        offs = [s for s in events.toe_offs_s if s > hs]
-        if not offs or offs[0] > t[-1] or hs < t[0]:
-            continue
-        to = offs[0]
+    for hs, to in events.stances_within(t[0], t[-1]):
         inside = (t >= hs) & (t <= to)
         if inside.sum() < 3:
             continue
@@ -129,6 +116,7 @@ def stance_loads(
         lowest = float(z[mid].min()) if mid.any() else float("nan")
         rates = np.diff(z) / np.diff(ts)
         first = u <= 0.5
+        impulses = impulses_bw_s(ts, x)
         out.append(
             StanceLoad(
                 start_s=float(hs),
@@ -138,8 +126,8 @@ def stance_loads(
                 lost_contact=bool(mid.any() and lowest < LOSS_BW),
                 loading_rate_bw_s=_loading_rate(*rise, 0.5 * (hs + to)),
                 peak_rate_bw_s=float(rates.max()) if len(rates) else float("nan"),
-                braking_impulse_bw_s=float(np.trapezoid(np.minimum(x, 0.0), ts)),
-                propulsive_impulse_bw_s=float(np.trapezoid(np.maximum(x, 0.0), ts)),
+                braking_impulse_bw_s=impulses[0],
+                propulsive_impulse_bw_s=impulses[1],
                 fore_aft_first_half_bw=float(x[first].mean()),
                 fore_aft_second_half_bw=float(x[~first].mean()) if (~first).any() else 0.0,
             )

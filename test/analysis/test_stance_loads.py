@@ -97,3 +97,10 @@ def test_a_landing_past_20_percent_in_its_first_sample_is_measured_from_the_samp
     (s,) = stance_loads(t, fz * W_N, np.zeros_like(fz), events, W_N)
     assert s.loading_rate_bw_s == pytest.approx(0.6 / (1.2 * DT_S), rel=1e-9)
     assert loads_summary([s])["loading_rate_stances"] == 1
+
+
+def test_only_stances_the_record_holds_whole_count():
+    """A heel strike before the record or a toe-off after it (or none) gives no stance."""
+    events = ContactEvents((0.5, 1.0, 2.0, 3.0), (0.8, 1.6, 2.7))
+    assert events.stances_within(0.6, 2.9) == [(1.0, 1.6), (2.0, 2.7)]
+    assert events.stances_within(0.0, 2.5) == [(0.5, 0.8), (1.0, 1.6)]
