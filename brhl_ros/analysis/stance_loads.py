@@ -39,7 +39,10 @@ import numpy as np
 from .gait_events import ContactEvents
 from .grf import StanceCurves, impulses_bw_s, in_body_weights
 
-#: A vertical force below this (in W) between 5 and 90 % of a stance is a loss of contact.
+#: A vertical force below this (in W) between 5 and 90 % of a stance is a loss of contact. Below
+#: the gait-event detector's toe-off level (``ContactParams.off_fraction``, 0.05 W, with its
+#: debounce): a foot that bounces off the belt inside a stance dips this low without the
+#: detector ending the stance, which is what this measure is for.
 LOSS_BW = 0.02
 #: The part of the stance where a loss of contact is looked for (fractions of its duration).
 LOSS_WINDOW = (0.05, 0.90)

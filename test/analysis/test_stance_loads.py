@@ -104,3 +104,11 @@ def test_only_stances_the_record_holds_whole_count():
     events = ContactEvents((0.5, 1.0, 2.0, 3.0), (0.8, 1.6, 2.7))
     assert events.stances_within(0.6, 2.9) == [(1.0, 1.6), (2.0, 2.7)]
     assert events.stances_within(0.0, 2.5) == [(0.5, 0.8), (1.0, 1.6)]
+
+
+def test_a_lost_contact_lies_below_the_detectors_toe_off_level():
+    """LOSS_BW is below the event detector's toe-off level: a loss the detector does not see."""
+    from brhl_ros.analysis.stance_loads import LOSS_BW
+    from brhl_ros.models.contact import ContactParams
+
+    assert 0.0 < LOSS_BW < ContactParams().off_fraction
