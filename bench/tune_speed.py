@@ -17,9 +17,12 @@ wrapping, for this process only:
 
 Each is printed in seconds and as a ratio to the bare physics measured in the same run, so the
 ratios hold on a loaded machine too. The issue's floor: the whole trial <= 2 x the bare physics.
+``--trials N`` runs N trials one after another in the process, as a worker does: a worker builds
+the walking reference for its first trial only (``walking_reference``'s per-process cache), so
+the table of each trial after the first is what the rest of a study costs.
 
     .venv/bin/python bench/tune_speed.py
-    .venv/bin/python bench/tune_speed.py --scheme impedance --cycles 20
+    .venv/bin/python bench/tune_speed.py --scheme impedance --cycles 20 --trials 3
 """
 
 from __future__ import annotations
@@ -64,6 +67,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--scheme", default="echo", choices=("echo", "impedance", "damper"))
     parser.add_argument("--cycles", type=int, default=20)
+    parser.add_argument("--trials", type=int, default=1, help="trials in a row, as a worker")
     args = parser.parse_args()
 
     from brhl_ros.sim import biped_sim, walking_reference
@@ -86,22 +90,26 @@ def main() -> int:
     )
     defaults = space.defaults()
     assert defaults is not None
-    t0 = time.perf_counter()
-    result = trial_mod.run_trial(setup, defaults, lambda stride, value, metrics: None)
-    total = time.perf_counter() - t0
-    physics = clock.seconds["physics"]
-    parts = dict(clock.seconds)
-    parts["rest"] = total - sum(clock.seconds.values())
-    objective = DEFAULT_OBJECTIVE[args.scheme]
-    print(f"{args.scheme}, {result.strides} strides, {clock.calls['physics']} control periods "
-          f"({objective} {result.metrics[objective]:.3f})")
-    print("| part | s | / bare physics | calls |")
-    print("|---|---|---|---|")
-    for name in ("physics", "reference build", "reference sampling", "analysis per stride",
-                 "rest"):
-        s = parts.get(name, 0.0)
-        print(f"| {name} | {s:.2f} | {s / physics:.2f} | {clock.calls.get(name, '-')} |")
-    print(f"| whole trial | {total:.2f} | {total / physics:.2f} | |")
+    for k in range(args.trials):
+        clock.seconds.clear()
+        clock.calls.clear()
+        t0 = time.perf_counter()
+        result = trial_mod.run_trial(setup, defaults, lambda stride, value, metrics: None)
+        total = time.perf_counter() - t0
+        physics = clock.seconds["physics"]
+        parts = dict(clock.seconds)
+        parts["rest"] = total - sum(clock.seconds.values())
+        objective = DEFAULT_OBJECTIVE[args.scheme]
+        print(f"trial {k + 1} of the process: {args.scheme}, {result.strides} strides, "
+              f"{clock.calls['physics']} control periods "
+              f"({objective} {result.metrics[objective]:.3f})")
+        print("| part | s | / bare physics | calls |")
+        print("|---|---|---|---|")
+        for name in ("physics", "reference build", "reference sampling", "analysis per stride",
+                     "rest"):
+            s = parts.get(name, 0.0)
+            print(f"| {name} | {s:.2f} | {s / physics:.2f} | {clock.calls.get(name, '-')} |")
+        print(f"| whole trial | {total:.2f} | {total / physics:.2f} | |")
     return 0
 
 
