@@ -4,7 +4,8 @@
 defaults): the user's layer (with its ``subject:`` and ``faults:``), the space's fixed values and
 the best trial's parameters, headed by the command that runs it. ``trials.csv`` holds one row
 per trial: number, state, the objectives, whether it kept the limits and is on the (feasible)
-front, strides, wall time, worker, the parameters, every metric and every limit's value. The plots are Optuna's matplotlib ones.
+front, strides, wall time, worker, the parameters, every metric and every limit's value. The
+plots are Optuna's matplotlib ones.
 """
 
 from __future__ import annotations
