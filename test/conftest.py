@@ -7,12 +7,19 @@ naming the test, when a test has no tier or two. ``pytest -m pure`` runs the pur
 The domain is claimed (flock) before any test creates a ROS entity and set in this process's
 environment, which every subprocess the tests start inherits. Two suites on one machine therefore
 never see each other, and nothing is announced on a network.
+
+The built walking references are kept in a directory of the session's own
+(``BRHL_CACHE_DIR``, :mod:`brhl_ros.sim.reference_cache`), inherited the same way: each suite
+builds every reference it needs once, from its own code, and leaves nothing in the user's cache.
 """
 
 from __future__ import annotations
 
+import atexit
 import gc
 import os
+import shutil
+import tempfile
 
 import pytest
 from netns_testing import hosts  # noqa: F401 (the namespaces fixture, for every test)
@@ -26,6 +33,9 @@ pytest_plugins = ("pytester",)
 
 _CLAIM = claim_domain()
 apply_isolation(_CLAIM.domain_id)
+_CACHE = tempfile.mkdtemp(prefix="brhl-test-cache-")
+os.environ["BRHL_CACHE_DIR"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, True)
 
 
 @pytest.hookimpl(tryfirst=True)  # before ``-m`` deselects by the marks given here

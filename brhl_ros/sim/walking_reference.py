@@ -85,6 +85,7 @@ the rig's default belt speed (:func:`default_belt_speed_m_s`).
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
@@ -1395,8 +1396,12 @@ def walking_reference(
     The same rig, cadence and design give the same reference in every process (the plant's, the
     gait reference node's). A reference is read only, so one already built in this process for
     the same URDF (path, size and modification time), geometry, cadence, start phase and design
-    is returned again rather than rebuilt (a few seconds each).
+    is returned again rather than rebuilt (a few seconds each), and one built on this machine
+    from the same files, values and code is read from disk
+    (:mod:`brhl_ros.sim.reference_cache`).
     """
+    from . import reference_cache
+
     design = CarriedDesign() if design is None else design
     key = None
     path = getattr(sim, "urdf_path", None)
@@ -1406,7 +1411,16 @@ def walking_reference(
                float(start_phase), design)
         if key in _BUILT:
             return _BUILT[key]
-    ref = WalkingReference(PlanarLegs(sim), cadence, design, start_phase)
+        files = [path] + ([Path(design.gait_table_path)] if design.gait_table_path else [])
+        disk_key = reference_cache.reference_key(
+            (sim.geometry, float(cadence), float(start_phase), design), files
+        )
+        ref = reference_cache.load(disk_key)
+        if not isinstance(ref, WalkingReference):
+            ref = WalkingReference(PlanarLegs(sim), cadence, design, start_phase)
+            reference_cache.store(disk_key, ref)
+    else:
+        ref = WalkingReference(PlanarLegs(sim), cadence, design, start_phase)
     if key is not None:
         if len(_BUILT) >= _BUILT_MAX:
             del _BUILT[next(iter(_BUILT))]
