@@ -170,3 +170,28 @@ def fault_response(
         start_s, end_s, dev_b, dev_a, back, tuple(fe), tuple(fe0), rejoin, collapse,
         None if collapse is None else float(tf[-1]),
     )
+
+
+def fault_row(
+    fault,
+    t_s: ArrayLike,
+    faulty: tuple[ArrayLike, ArrayLike],
+    free: tuple[ArrayLike, ArrayLike],
+    cycle_s: float,
+    collapse: str | None = None,
+    guide: tuple[ArrayLike, ArrayLike, float] | None = None,
+) -> dict:
+    """Return one fault's row of a report or a suite: its response, a belt change's guide force.
+
+    ``fault`` a :class:`~brhl_ros.loop.faults.Fault`; ``t_s``, ``faulty``, ``free``, ``cycle_s``
+    and ``collapse`` as :func:`fault_response`'s; ``guide`` the faulty run's fore-aft guide
+    force, ``(t_s, force_n, weight_n)``, read for a belt step or ramp only
+    (:func:`guide_force_change`, ``guide_force_bw``).
+    """
+    row = fault_response(t_s, faulty, free, fault.start_s, fault.end_s, cycle_s,
+                         collapse).as_dict()
+    if guide is not None and fault.kind in ("belt_step", "belt_ramp"):
+        t_g, force_n, weight_n = guide
+        row["guide_force_bw"] = [round(x, 4) for x in guide_force_change(
+            t_g, force_n, weight_n, fault.start_s, fault.end_s, cycle_s)]
+    return row

@@ -18,7 +18,7 @@ import numpy as np
 from .. import topics as T
 from ..errors import BrhlError
 from ..models.gait import cycle_time_s
-from .fault_response import fault_response, guide_force_change
+from .fault_response import fault_row
 from .walking import WalkingRun, diagnostic_windows
 
 
@@ -69,16 +69,13 @@ def faults_section(
     for f in faults:
         if f.start_s > t[-1]:
             continue
-        resp = fault_response(t, (qb, qa), (qb0, qa0), f.start_s, f.end_s, cycle_s, collapse)
-        row = {"spec": f.canonical, **resp.as_dict()}
         rig = run.rig_state
-        belt = f.kind in ("belt_step", "belt_ramp")
-        if belt and rig is not None and "fore_aft_force_n" in rig.values:
-            weight = float(np.median(rig.values["weight_n"]))
-            row["guide_force_bw"] = [round(x, 4) for x in guide_force_change(
-                rig.stamp_s, rig.values["fore_aft_force_n"], weight, f.start_s, f.end_s,
-                cycle_s)]
-        rows.append(row)
+        guide = None
+        if rig is not None and "fore_aft_force_n" in rig.values:
+            guide = (rig.stamp_s, rig.values["fore_aft_force_n"],
+                     float(np.median(rig.values["weight_n"])))
+        row = fault_row(f, t, (qb, qa), (qb0, qa0), cycle_s, collapse, guide)
+        rows.append({"spec": f.canonical, **row})
     section = {"fault_free": "one-process loop rerun of the configuration without its faults",
                "pre_fault_deviation_deg": round(math.degrees(pre), 6), "faults": rows}
     period_s = float(plant.get("period_s", 0.005))

@@ -15,7 +15,6 @@ written with the figure (the bionic knee of each faulty run over the fault-free 
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime as _dt
 import json
 import math
@@ -90,7 +89,7 @@ def _table(rows: list[dict]) -> list[list[str]]:
 
 
 def _cmd_faults(args: argparse.Namespace) -> int:
-    from ..analysis.fault_response import fault_response, guide_force_change
+    from ..analysis.fault_response import fault_row
     from ..loop.faults import check_faults, suite_specs
 
     if args.workers < 1:
@@ -114,30 +113,24 @@ def _cmd_faults(args: argparse.Namespace) -> int:
                           "for the faults")
     rows = []
     for (moment, spec), fault, run, config in zip(pairs, faults, runs, configs):
-        resp = fault_response(
-            free["t_s"], (run["bionic_knee"], run["artificial_knee"]),
-            (free["bionic_knee"], free["artificial_knee"]), fault.start_s, fault.end_s,
-            free["cycle_s"], run["collapse"],
+        response = fault_row(
+            fault, free["t_s"], (run["bionic_knee"], run["artificial_knee"]),
+            (free["bionic_knee"], free["artificial_knee"]), free["cycle_s"], run["collapse"],
+            (run["t_s"], run["fore_aft_n"], run["weight_n"]),
         )
-        response = resp.as_dict()
-        if fault.kind in ("belt_step", "belt_ramp"):
-            response["guide_force_bw"] = [round(x, 4) for x in guide_force_change(
-                run["t_s"], run["fore_aft_n"], run["weight_n"], fault.start_s, fault.end_s,
-                free["cycle_s"])]
         rows.append({"spec": config["plant"]["faults"][0], "given": spec, "moment": moment,
                      "response": response,
                      **{k: run[k] for k in ("watchdog_trips", "invalid_commands",
                                             "lost_commands", "valve_alarms")}})
     table = _table(rows)
-    from ..analysis.compare import to_markdown
+    from ..analysis.compare import to_csv, to_markdown
 
     print(to_markdown(table))
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / JSON_NAME).write_text(json.dumps(
         {"scheme": args.ibl, "cycles": args.cycles, "heel_strike": args.heel_strike,
          "faults": rows}, indent=1))
-    with open(out_dir / CSV_NAME, "w", newline="") as fh:
-        csv.writer(fh).writerows(table)
+    (out_dir / CSV_NAME).write_text(to_csv(table))
     from ..analysis.fault_plots import plot_fault_overlays
 
     plot_fault_overlays(out_dir / PLOT_NAME, free, runs,

@@ -132,7 +132,7 @@ def run_biped_loop(
     # the reference planned for the rig that runs, as brhl run plans it
     plan = plant_params.reference_plan(plant_values)
     config = {**config, **{n: {**config.get(n, {}), **plan} for n in REFERENCE_NODES}}
-    plant_values = values(plant_params, "plant")
+    plant_values.update(plan)
     pid_values = values(pid_controller, "pid_controller")
     pam_values = values(pam_driver, "pam_driver")
     gait_values = values(gait_reference, "gait_reference")

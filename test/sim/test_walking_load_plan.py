@@ -97,3 +97,31 @@ def test_a_supported_softer_footed_rig_is_planned_lower_on_less_load():
         0.8 * soft.design.planned_weight_n, rel=1e-9)
     hb, hs = base.height_profile(0.0), soft.height_profile(0.0)
     assert np.mean([hb(t)[0] - hs(t)[0] for t in ts]) > 0.0
+
+
+def test_the_smooth_lift_never_lowers_the_swing_foot_and_slows_the_hip():
+    """The smooth lift: the design clearance at least the per-step lift's, less hip acceleration.
+
+    The bump ``max_j dh_j cos^2`` is never below the per-step lift ``dh_i`` it spreads, so the
+    swing foot is nowhere lower; the per-step lift's clip (with the 0.12 fade) asked 89 rad/s^2
+    of the swing hip, which the PAM knee could not follow (CarriedDesign's docstring): the
+    default design asks less.
+    """
+    from dataclasses import replace
+
+    import numpy as np
+
+    from brhl_ros.sim.walking_reference import design_for, load_walking_reference
+
+    def swing(design):
+        ref = load_walking_reference(105.0, design=design)
+        ts = np.linspace(0.0, ref.cycle_s, 1200, endpoint=False)
+        ph = np.array([ref.phase(t) for t in ts])
+        acc = np.array([ref.artificial(t)[2][0] for t in ts])
+        return ref.report["design_clearance_min_m"], np.abs(acc[ph > ref.design.toe_off]).max()
+
+    smooth = swing(design_for({}))
+    per_step = swing(replace(design_for({}), lift_smoothing=0.0))  # the same swing otherwise
+    before = swing(replace(design_for({}), lift_smoothing=0.0, swing_blend_fractions=(0.12, 0.08)))
+    assert smooth[0] >= per_step[0] - 1e-9
+    assert smooth[1] < before[1]
